@@ -1,0 +1,70 @@
+"""The ``fr5-admittance`` command line: one sub-command per module in ``commands/``.
+
+Every sub-command module defines ``register(subparsers)``, which adds its parser and sets
+``func(args) -> int`` as the default. Errors a user can cause (bad settings, unknown scenario,
+unstable gains) end with one message on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from .errors import Fr5AdmittanceError
+
+__all__ = ["build_parser", "main"]
+
+#: Sub-command modules under ``fr5_admittance.commands``, in the order ``--help`` lists them.
+COMMANDS = ("demo", "paper", "polish", "replay", "faults", "bench")
+
+EXIT_OK = 0
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse parser whose usage errors follow our one-message, exit-2 rule."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        print(f"error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the top-level parser with every available sub-command registered."""
+    parser = _Parser(
+        prog="fr5-admittance",
+        description="Force-controlled polishing on the FAIRINO FR5: paper reproduction, "
+        "whole-arm simulation, benchmarks.",
+    )
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    subparsers.required = True
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"fr5_admittance.commands.{name}")
+        except ModuleNotFoundError as error:
+            if error.name == f"fr5_admittance.commands.{name}":
+                continue  # sub-command not built yet
+            raise
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or EXIT_OK)
+    except Fr5AdmittanceError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Sub-commands of ``fr5-admittance``; each module defines ``register(subparsers)``."""

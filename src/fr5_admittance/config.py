@@ -1,0 +1,239 @@
+"""Scenario settings: TOML files plus ``--set key=value`` overrides, checked against a schema.
+
+A :class:`Schema` lists every allowed dotted key (``controller.b``) with its type, default,
+unit and an optional check. Loading flattens the TOML tables to dotted keys, applies the
+overrides in order, and reports the first problem as a :class:`ConfigError` that names the key,
+the value and what is allowed (with a "did you mean" suggestion for unknown keys).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .errors import ConfigError, InvalidParameter
+
+__all__ = ["Config", "Schema", "Setting", "scenario_names", "scenario_path"]
+
+_KINDS: dict[str, tuple[type, ...]] = {
+    "float": (int, float),
+    "int": (int,),
+    "str": (str,),
+    "bool": (bool,),
+}
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One allowed key of a scenario.
+
+    Attributes:
+        key: dotted name, e.g. ``"controller.b"``.
+        default: value used when neither the file nor an override sets it.
+        kind: ``"float"``, ``"int"``, ``"str"`` or ``"bool"``.
+        unit: SI unit shown in messages and ``--help``, e.g. ``"N s/m"``.
+        doc: one line saying what the setting does.
+        check: optional ``check(key, value) -> value`` raising :class:`InvalidParameter`.
+        choices: allowed values for a ``str`` setting.
+    """
+
+    key: str
+    default: Any
+    kind: str = "float"
+    unit: str = ""
+    doc: str = ""
+    check: Callable[[str, Any], Any] | None = None
+    choices: tuple[str, ...] = ()
+
+    def convert(self, value: Any, origin: str) -> Any:
+        """Return ``value`` checked and converted for this setting, or raise ConfigError."""
+        accepted = _KINDS[self.kind]
+        is_bool = isinstance(value, bool)
+        if (is_bool and self.kind != "bool") or not isinstance(value, accepted):
+            raise ConfigError(
+                f"{origin}: {self.key} = {value!r} has the wrong type: expected {self._what()}"
+            )
+        if self.kind == "float":
+            value = float(value)
+            if not math.isfinite(value):
+                raise ConfigError(
+                    f"{origin}: {self.key} = {value!r} is not allowed: expected a finite "
+                    f"number{self._unit()}"
+                )
+        if self.choices and value not in self.choices:
+            raise ConfigError(
+                f"{origin}: {self.key} = {value!r} is not allowed: expected one of "
+                + ", ".join(repr(c) for c in self.choices)
+            )
+        if self.check is not None:
+            try:
+                value = self.check(self.key, value)
+            except InvalidParameter as error:
+                raise ConfigError(f"{origin}: {error}") from None
+        return value
+
+    def _what(self) -> str:
+        names = {"float": "a number", "int": "an integer", "str": "a string", "bool": "true/false"}
+        return names[self.kind] + self._unit()
+
+    def _unit(self) -> str:
+        return f" [{self.unit}]" if self.unit else ""
+
+
+class Config(Mapping[str, Any]):
+    """Checked settings, a read-only mapping from dotted key to value."""
+
+    def __init__(self, values: Mapping[str, Any], sources: Mapping[str, str]) -> None:
+        self._values = dict(values)
+        self.sources = dict(sources)
+
+    def __getitem__(self, key: str) -> Any:
+        return self._values[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def section(self, prefix: str) -> dict[str, Any]:
+        """Return ``{name: value}`` for every key ``prefix.name`` (one level)."""
+        start = prefix + "."
+        return {k[len(start) :]: v for k, v in self._values.items() if k.startswith(start)}
+
+    def as_nested(self) -> dict[str, Any]:
+        """Return the settings as nested tables, the shape of a TOML scenario."""
+        nested: dict[str, Any] = {}
+        for key, value in self._values.items():
+            *tables, name = key.split(".")
+            node = nested
+            for table in tables:
+                node = node.setdefault(table, {})
+            node[name] = value
+        return nested
+
+
+class Schema:
+    """The allowed keys of one kind of scenario."""
+
+    def __init__(self, settings: Iterable[Setting]) -> None:
+        self.settings: dict[str, Setting] = {}
+        for setting in settings:
+            if setting.key in self.settings:
+                raise ValueError(f"duplicate setting {setting.key!r}")
+            self.settings[setting.key] = setting
+
+    def defaults(self) -> Config:
+        """Return every setting at its default."""
+        return self.load()
+
+    def load(
+        self,
+        path: str | Path | None = None,
+        overrides: Sequence[str] = (),
+        values: Mapping[str, Any] | None = None,
+    ) -> Config:
+        """Return the defaults, updated by a TOML file, a mapping, then ``key=value`` strings."""
+        merged = {key: s.default for key, s in self.settings.items()}
+        sources = {key: "default" for key in self.settings}
+        if path is not None:
+            origin = str(path)
+            for key, value in _flatten(_read_toml(Path(path)), origin).items():
+                merged[key] = self._setting(key, origin).convert(value, origin)
+                sources[key] = origin
+        for key, value in (values or {}).items():
+            merged[key] = self._setting(key, "values").convert(value, "values")
+            sources[key] = "values"
+        for text in overrides:
+            key, value = parse_override(text)
+            origin = f"--set {text}"
+            merged[key] = self._setting(key, origin).convert(value, origin)
+            sources[key] = "--set"
+        return Config(merged, sources)
+
+    def _setting(self, key: str, origin: str) -> Setting:
+        setting = self.settings.get(key)
+        if setting is None:
+            close = difflib.get_close_matches(key, list(self.settings), n=1, cutoff=0.6)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ConfigError(f"{origin}: unknown setting {key!r}{hint}")
+        return setting
+
+    def describe(self) -> str:
+        """Return one line per setting: key, default, unit and doc."""
+        lines = []
+        for s in self.settings.values():
+            unit = f" [{s.unit}]" if s.unit else ""
+            lines.append(f"{s.key} = {s.default!r}{unit}  {s.doc}".rstrip())
+        return "\n".join(lines)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Split ``key=value``; the value is read as a TOML value, else taken as a string."""
+    if "=" not in text:
+        raise ConfigError(f"--set {text!r}: expected key=value, e.g. --set controller.b=125")
+    key, raw = (part.strip() for part in text.split("=", 1))
+    if not key:
+        raise ConfigError(f"--set {text!r}: the key is empty")
+    if raw == "":
+        raise ConfigError(f"--set {text!r}: the value for {key!r} is empty")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    if isinstance(value, str) and raw.lower() in {"nan", "+nan", "-nan", "inf", "+inf", "-inf"}:
+        value = float(raw)
+    return key, value
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"scenario file {str(path)!r} does not exist") from None
+    except OSError as error:
+        raise ConfigError(f"scenario file {str(path)!r} cannot be read: {error}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(f"scenario file {str(path)!r} is not valid TOML: {error}") from None
+
+
+def _flatten(table: Mapping[str, Any], origin: str, prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for name, value in table.items():
+        key = f"{prefix}{name}"
+        if isinstance(value, Mapping):
+            flat.update(_flatten(value, origin, key + "."))
+        else:
+            flat[key] = value
+    return flat
+
+
+def scenario_names() -> list[str]:
+    """Return the names of the scenarios shipped with the package."""
+    folder = resources.files("fr5_admittance") / "scenarios"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def scenario_path(name: str) -> Path:
+    """Return the path of a shipped scenario by name, or ``name`` itself if it is a file."""
+    candidate = Path(name)
+    if candidate.suffix == ".toml" and candidate.exists():
+        return candidate
+    names = scenario_names()
+    if name not in names:
+        close = difflib.get_close_matches(name, names, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ConfigError(
+            f"scenario {name!r} does not exist: expected a .toml file or one of "
+            + ", ".join(names)
+            + hint
+        )
+    return Path(str(resources.files("fr5_admittance") / "scenarios" / f"{name}.toml"))

@@ -1,0 +1,73 @@
+"""Domain exceptions: one base class, specific subclasses, messages that name the setting.
+
+Every error a user can trigger with bad input derives from :class:`Fr5AdmittanceError`; the
+command line turns those into one clear message and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ConfigError",
+    "Fr5AdmittanceError",
+    "InvalidParameter",
+    "LimitDefinitionError",
+    "ModelError",
+    "NoSolutionFound",
+    "UnstableSettings",
+]
+
+
+class Fr5AdmittanceError(Exception):
+    """Base class of every error this package raises on purpose."""
+
+
+class InvalidParameter(Fr5AdmittanceError, ValueError):
+    """A constructor or function argument is outside what is allowed.
+
+    Attributes:
+        name: the setting's name, e.g. ``controller.b``.
+        value: the offending value.
+        allowed: a short description of what is allowed, e.g. ``"> 0 [N s/m]"``.
+    """
+
+    def __init__(self, name: str, value: object, allowed: str, hint: str = "") -> None:
+        self.name = name
+        self.value = value
+        self.allowed = allowed
+        message = f"{name} = {value!r} is not allowed: expected {allowed}"
+        if hint:
+            message += f" ({hint})"
+        super().__init__(message)
+
+
+class ConfigError(Fr5AdmittanceError, ValueError):
+    """A scenario file or a ``--set`` override cannot be read or is not valid."""
+
+
+class UnstableSettings(Fr5AdmittanceError, ValueError):
+    """Controller settings that make the closed loop unstable for the given environment."""
+
+
+class ModelError(Fr5AdmittanceError):
+    """A robot description cannot be found or loaded, or a frame name does not exist."""
+
+
+class LimitDefinitionError(Fr5AdmittanceError, ValueError):
+    """A joint or Cartesian limit is inconsistent (lower above upper, wrong size, ...)."""
+
+
+class NoSolutionFound(Fr5AdmittanceError):
+    """The QP solver failed on an IK step.
+
+    Attributes:
+        solver: name of the backend that failed.
+        problem: the QP that failed (a ``qpsolvers.Problem``), for inspection.
+    """
+
+    def __init__(self, solver: str, problem: object, reason: str = "") -> None:
+        self.solver = solver
+        self.problem = problem
+        message = f"QP solver {solver!r} found no solution"
+        if reason:
+            message += f": {reason}"
+        super().__init__(message)
