@@ -58,9 +58,7 @@ def in_range(
     high_open: bool = False,
 ) -> float:
     """Return ``value`` as a float inside [low, high] (ends open where asked)."""
-    allowed = (
-        f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}{_unit(unit)}"
-    )
+    allowed = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}{_unit(unit)}"
     number = _as_float(name, value, f"a number in {allowed}")
     too_low = number <= low if low_open else number < low
     too_high = number >= high if high_open else number > high
