@@ -199,8 +199,12 @@ def load_urdf(
         model = pin.buildModelFromUrdf(str(path))
         visual = collision = None
         if geometry:
-            visual = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL, dirs)
-            collision = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.COLLISION, dirs)
+            visual = pin.buildGeomFromUrdf(
+                model, str(path), pin.GeometryType.VISUAL, package_dirs=dirs
+            )
+            collision = pin.buildGeomFromUrdf(
+                model, str(path), pin.GeometryType.COLLISION, package_dirs=dirs
+            )
     except (RuntimeError, ValueError) as error:
         raise ModelError(f"cannot load URDF {str(path)!r}: {error}") from None
     return RobotModel(model, name or path.stem, visual, collision, home)
