@@ -1,0 +1,42 @@
+"""The force-controller protocol shared by AC, AAC and TD-shaped controllers.
+
+Sign conventions (all controllers):
+
+- forces are magnitudes, positive when the tool presses on the part [N];
+- the returned correction ``e`` is along the surface's OUTWARD normal [m]: positive moves the
+  tool away from the part, so too much force makes ``e`` grow.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+__all__ = ["ForceController"]
+
+
+@runtime_checkable
+class ForceController(Protocol):
+    """What the 1-D loop, the arm loop and a driver need from a force controller.
+
+    Attributes:
+        name: short label, e.g. ``"AC"``, ``"AAC"``, ``"TD+AAC"``.
+        dt: control period [s].
+        e: correction along the outward normal [m].
+        e_dot: its rate [m/s].
+        setpoint: force setpoint actually used at the last tick [N].
+    """
+
+    name: str
+    dt: float
+    e: float
+    e_dot: float
+    setpoint: float
+
+    def reset(self) -> None:
+        """Return to rest: zero correction, zero rate, no memory of past errors."""
+
+    def step(self, f_desired: float, f_measured: float) -> float:
+        """Advance one tick; return the correction ``e`` [m] along the outward normal."""
+
+    def realised(self, e_realised: float) -> None:
+        """Anti-windup hook: tell the controller the correction the robot actually realised [m]."""

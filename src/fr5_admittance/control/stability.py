@@ -1,0 +1,258 @@
+"""Stability of the sampled AAC loop against a spring environment (paper section IV.B).
+
+Three answers, from rough to exact:
+
+- :func:`paper_sigma_bound`: eq. 22, ``sigma < dt*b/(m + dt*b)``, from a first-order Taylor
+  expansion of the delay; slightly conservative.
+- :func:`routh_ki_bound`: the continuous loop ``m s^3 + b s^2 + k_e s + k_e K_I`` is stable iff
+  ``K_I < b/m``, for every stiffness.
+- :func:`discrete_spectral_radius` / :func:`max_stable_sigma`: the exact answer for the
+  controller as implemented (semi-implicit Euler, integral fed by the previous tick's error),
+  closed by contact ``F = k_e*(x_e - e)`` with the tool in contact and ``x_e`` constant.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import non_negative, positive
+from ..errors import InvalidParameter, UnstableSettings
+
+__all__ = [
+    "DEFAULT_STIFFNESS_SAMPLES",
+    "StabilityReport",
+    "check_stability",
+    "discrete_loop_matrices",
+    "discrete_spectral_radius",
+    "max_stable_sigma",
+    "paper_sigma_bound",
+    "routh_ki_bound",
+]
+
+#: Stiffness values sampled (ends included) when scanning a range [k_e_min, k_e_max].
+DEFAULT_STIFFNESS_SAMPLES = 201
+#: Relative width of the sigma interval at which the bisection stops.
+_BISECTION_RTOL = 1e-9
+
+
+def paper_sigma_bound(m: float, b: float, dt: float) -> float:
+    """Return eq. 22's bound ``dt*b/(m + dt*b)`` on sigma [-].
+
+    Args:
+        m: virtual mass [kg].
+        b: virtual damping [N s/m].
+        dt: control period [s].
+    """
+    m, b, dt = positive("m", m, "kg"), positive("b", b, "N s/m"), positive("dt", dt, "s")
+    return dt * b / (m + dt * b)
+
+
+def routh_ki_bound(m: float, b: float) -> float:
+    """Return the continuous-time bound ``b/m`` on K_I [1/s] (Routh, any stiffness).
+
+    Args:
+        m: virtual mass [kg].
+        b: virtual damping [N s/m].
+    """
+    return positive("b", b, "N s/m") / positive("m", m, "kg")
+
+
+def discrete_loop_matrices(
+    m: float, b: float, dt: float, sigma: float, k_e: float, k: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return ``(A, B)`` of the sampled AAC loop closed by the spring ``F = k_e*(x_e - e)``.
+
+    The state at the start of a tick is ``s = [e, e_dot, phi, err_prev]`` (``err_prev`` is the
+    previous tick's ``F_d - F`` [N]) and the input is ``u = [F_d, x_e]``; one tick of
+    :class:`~.adaptive.AdaptiveAdmittanceController` is exactly ``s' = A s + B u``.
+    With ``sigma = 0`` this is the AC loop (``phi`` then stays constant).
+
+    Args:
+        m: virtual mass [kg].
+        b: virtual damping [N s/m].
+        dt: control period [s].
+        sigma: adaptation rate per tick [-], >= 0.
+        k_e: environment stiffness [N/m], >= 0.
+        k: virtual stiffness [N/m], >= 0.
+    """
+    m, b, dt = positive("m", m, "kg"), positive("b", b, "N s/m"), positive("dt", dt, "s")
+    sigma = non_negative("sigma", sigma)
+    k_e, k = non_negative("k_e", k_e, "N/m"), non_negative("k", k, "N/m")
+    # phi' = phi + sigma/b*err_prev, then m*e_dd = k_e*(x_e - e) - F_d - b*(e_dot + phi') - k*e.
+    accel_state = np.array([-(k_e + k), -b, -b, -sigma]) / m
+    accel_input = np.array([-1.0, k_e]) / m
+    rate_state = np.array([0.0, 1.0, 0.0, 0.0]) + dt * accel_state
+    rate_input = dt * accel_input
+    A = np.array(
+        [
+            np.array([1.0, 0.0, 0.0, 0.0]) + dt * rate_state,
+            rate_state,
+            [0.0, 0.0, 1.0, sigma / b],
+            [k_e, 0.0, 0.0, 0.0],  # err = F_d - k_e*(x_e - e)
+        ]
+    )
+    B = np.array([dt * rate_input, rate_input, [0.0, 0.0], [1.0, -k_e]])
+    return A, B
+
+
+def discrete_spectral_radius(
+    m: float, b: float, dt: float, sigma: float, k_e: float, k: float = 0.0
+) -> float:
+    """Return the spectral radius of the sampled AAC loop with stiffness ``k_e`` [-].
+
+    The loop is asymptotically stable iff the result is < 1. For ``sigma = 0`` (pure AC) the
+    constant ``phi`` and ``err_prev`` states are left out, since they do not feed back.
+
+    Args:
+        m: virtual mass [kg].
+        b: virtual damping [N s/m].
+        dt: control period [s].
+        sigma: adaptation rate per tick [-], >= 0.
+        k_e: environment stiffness [N/m], >= 0.
+        k: virtual stiffness [N/m], >= 0.
+    """
+    A, _ = discrete_loop_matrices(m, b, dt, sigma, k_e, k)
+    if sigma == 0.0:
+        A = A[:2, :2]
+    return float(np.max(np.abs(np.linalg.eigvals(A))))
+
+
+def _worst_radius(
+    m: float, b: float, dt: float, sigma: float, stiffnesses: np.ndarray, k: float
+) -> tuple[float, float]:
+    """Return (largest spectral radius, stiffness where it occurs) over ``stiffnesses``."""
+    radii = [discrete_spectral_radius(m, b, dt, sigma, k_e, k) for k_e in stiffnesses]
+    worst = int(np.argmax(radii))
+    return radii[worst], float(stiffnesses[worst])
+
+
+def _stiffness_grid(k_e_min: float, k_e_max: float, samples: int) -> np.ndarray:
+    k_e_min = non_negative("k_e_min", k_e_min, "N/m")
+    k_e_max = non_negative("k_e_max", k_e_max, "N/m")
+    if k_e_max < k_e_min:
+        raise InvalidParameter("k_e_max", k_e_max, f">= k_e_min = {k_e_min:g} [N/m]")
+    if not isinstance(samples, int) or samples < 2:
+        raise InvalidParameter("samples", samples, "an integer >= 2")
+    return np.linspace(k_e_min, k_e_max, samples)
+
+
+def max_stable_sigma(
+    m: float,
+    b: float,
+    dt: float,
+    k_e_min: float,
+    k_e_max: float,
+    k: float = 0.0,
+    samples: int = DEFAULT_STIFFNESS_SAMPLES,
+) -> float:
+    """Return the largest sigma [-] keeping the sampled loop stable over a stiffness range.
+
+    Bisection on the worst spectral radius over ``samples`` stiffness values spread evenly over
+    ``[k_e_min, k_e_max]`` (ends included). The search starts from the bracket
+    ``(0, dt*b/m)``, since sigma beyond the Routh bound is rejected anyway.
+
+    Raises:
+        UnstableSettings: the loop is unstable even without adaptation (pure AC).
+    """
+    stiffnesses = _stiffness_grid(k_e_min, k_e_max, samples)
+    ac_radius, ac_k_e = _worst_radius(m, b, dt, 0.0, stiffnesses, k)
+    if ac_radius >= 1.0:
+        raise UnstableSettings(
+            f"the admittance loop m = {m:g} kg, b = {b:g} N s/m, dt = {dt:g} s is unstable "
+            f"without adaptation at k_e = {ac_k_e:g} N/m (spectral radius {ac_radius:.6f})"
+        )
+    low, high = 0.0, routh_ki_bound(m, b) * dt
+    if _worst_radius(m, b, dt, high, stiffnesses, k)[0] < 1.0:
+        return high
+    while high - low > _BISECTION_RTOL * high:
+        mid = 0.5 * (low + high)
+        if _worst_radius(m, b, dt, mid, stiffnesses, k)[0] < 1.0:
+            low = mid
+        else:
+            high = mid
+    return low
+
+
+@dataclass(frozen=True)
+class StabilityReport:
+    """Result of :func:`check_stability`.
+
+    Attributes:
+        stable: True iff the worst spectral radius is < 1.
+        spectral_radius: worst spectral radius over the stiffness range [-].
+        worst_k_e: stiffness at which it occurs [N/m].
+        sigma: adaptation rate checked [-].
+        ki: the same as an integral gain ``sigma/dt`` [1/s].
+        paper_bound: eq. 22's bound on sigma [-].
+        routh_sigma_bound: continuous Routh bound ``dt*b/m`` on sigma [-].
+        exact_sigma_bound: largest stable sigma of the sampled loop over the range [-].
+        message: one line naming the values.
+    """
+
+    stable: bool
+    spectral_radius: float
+    worst_k_e: float
+    sigma: float
+    ki: float
+    paper_bound: float
+    routh_sigma_bound: float
+    exact_sigma_bound: float
+    message: str
+
+    def raise_if_unstable(self) -> None:
+        """Raise :class:`UnstableSettings` with :attr:`message` unless the loop is stable."""
+        if not self.stable:
+            raise UnstableSettings(self.message)
+
+
+def check_stability(
+    m: float,
+    b: float,
+    dt: float,
+    sigma: float,
+    k_e_min: float,
+    k_e_max: float,
+    k: float = 0.0,
+    samples: int = DEFAULT_STIFFNESS_SAMPLES,
+) -> StabilityReport:
+    """Check the sampled AAC loop for every stiffness in ``[k_e_min, k_e_max]`` [N/m].
+
+    Args:
+        m: virtual mass [kg].
+        b: virtual damping [N s/m].
+        dt: control period [s].
+        sigma: adaptation rate per tick [-], >= 0.
+        k_e_min: smallest environment stiffness [N/m].
+        k_e_max: largest environment stiffness [N/m].
+        k: virtual stiffness [N/m].
+        samples: stiffness values checked, ends included.
+    """
+    sigma = non_negative("sigma", sigma)
+    stiffnesses = _stiffness_grid(k_e_min, k_e_max, samples)
+    radius, worst_k_e = _worst_radius(m, b, dt, sigma, stiffnesses, k)
+    try:
+        exact = max_stable_sigma(m, b, dt, k_e_min, k_e_max, k, samples)
+    except UnstableSettings:
+        exact = 0.0
+    stable = radius < 1.0
+    paper = paper_sigma_bound(m, b, dt)
+    routh = routh_ki_bound(m, b) * dt
+    message = (
+        f"sigma = {sigma:g} (K_I = {sigma / dt:g} 1/s) is {'stable' if stable else 'UNSTABLE'}"
+        f" for k_e in [{k_e_min:g}, {k_e_max:g}] N/m: worst spectral radius {radius:.6f} at"
+        f" k_e = {worst_k_e:g} N/m; sigma bounds: exact {exact:.6g}, Routh {routh:.6g},"
+        f" paper eq. 22 {paper:.6g} (m = {m:g} kg, b = {b:g} N s/m, dt = {dt:g} s)"
+    )
+    return StabilityReport(
+        stable=stable,
+        spectral_radius=radius,
+        worst_k_e=worst_k_e,
+        sigma=sigma,
+        ki=sigma / dt,
+        paper_bound=paper,
+        routh_sigma_bound=routh,
+        exact_sigma_bound=exact,
+        message=message,
+    )
