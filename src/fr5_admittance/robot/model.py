@@ -167,6 +167,8 @@ class RobotModel:
 
         The model's data is rebuilt, so call this at set-up, not in a loop.
         """
+        if self.model.existFrame(name):
+            raise ModelError(f"{self.name} already has a frame {name!r}")
         parent_id = self.frame_id(parent_frame)
         parent = self.model.frames[parent_id]
         frame = pin.Frame(
@@ -177,10 +179,27 @@ class RobotModel:
             pin.FrameType.OP_FRAME,
         )
         fid = self.model.addFrame(frame)
+        self._rebuild_data()
+        return fid
+
+    def add_body_inertia(self, frame: str, inertia: pin.Inertia) -> None:
+        """Rigidly attach a body of spatial ``inertia`` (expressed in ``frame``) to its link.
+
+        The inertia is added to the joint that carries ``frame`` (e.g. a tool on the flange);
+        the model's data is rebuilt, so call this at set-up, not in a loop.
+        """
+        fid = self.frame_id(frame)
+        placed = self.model.frames[fid]
+        joint = placed.parentJoint
+        self.model.inertias[joint] = pin.Inertia(self.model.inertias[joint]) + placed.placement.act(
+            inertia
+        )
+        self._rebuild_data()
+
+    def _rebuild_data(self) -> None:
         self.data = self.model.createData()
         self._frame_ids.clear()
         self.update(self.q)
-        return fid
 
 
 def load_urdf(
