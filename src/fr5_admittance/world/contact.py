@@ -1,0 +1,101 @@
+"""A unilateral spring contact at the tool tip, with optional damping and Coulomb friction."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .._checks import non_negative, positive
+from .stiffness import Stiffness, as_stiffness
+from .surface import Surface
+
+__all__ = ["DEFAULT_SLIP_SPEED", "ContactState", "SpringContact", "wrench_about"]
+
+# Friction is smoothed as mu * Fn * v_t / sqrt(|v_t|^2 + v_s^2): below v_s it fades to zero
+# instead of flipping sign every tick. 1 mm/s is well under polishing feeds (10-50 mm/s).
+DEFAULT_SLIP_SPEED = 1e-3  # [m/s]
+
+
+class ContactState(NamedTuple):
+    """The contact at one instant.
+
+    Attributes:
+        force_world: force (3,) [N] the surface exerts on the tool, in the world frame.
+        normal_force: its normal part [N], >= 0 (pressing positive).
+        depth: penetration [m], > 0 in contact (the negative signed distance).
+        normal_world: unit outward surface normal (3,) at the contact.
+        in_contact: whether the tip penetrates the surface.
+        stiffness: the stiffness [N/m] used (0 out of contact).
+    """
+
+    force_world: np.ndarray
+    normal_force: float
+    depth: float
+    normal_world: np.ndarray
+    in_contact: bool
+    stiffness: float
+
+
+def wrench_about(
+    force_world: np.ndarray, p_application_world: np.ndarray, p_ref_world: np.ndarray
+) -> np.ndarray:
+    """Return the wrench (6,) ``[f, m]`` [N, N m] of a point force about ``p_ref_world``."""
+    moment = np.cross(p_application_world - p_ref_world, force_world)
+    return np.concatenate((force_world, moment))
+
+
+class SpringContact:
+    """A unilateral spring along the surface normal at the tool tip.
+
+    Normal force ``Fn = max(0, k(t, p) * depth - damping * v_n)`` where ``v_n`` is the tip's
+    velocity along the outward normal: the damper only acts while pressing and the contact
+    never pulls. Friction ``-mu * Fn * v_t / sqrt(|v_t|^2 + v_s^2)`` opposes the tangential tip
+    velocity ``v_t``. The force on the tool is ``Fn * n_out + friction`` (it pushes the tool
+    out of the surface).
+
+    Args:
+        surface: the real surface the tool touches.
+        stiffness: ``k(t [s], p_world) -> [N/m]`` or a constant [N/m].
+        damping: contact damping along the normal [N s/m].
+        friction: Coulomb friction coefficient mu [-].
+        slip_speed: tangential speed [m/s] below which friction is smoothed to zero.
+    """
+
+    def __init__(
+        self,
+        surface: Surface,
+        stiffness: Stiffness | float,
+        damping: float = 0.0,
+        friction: float = 0.0,
+        slip_speed: float = DEFAULT_SLIP_SPEED,
+    ) -> None:
+        self.surface = surface
+        self.stiffness = as_stiffness(stiffness)
+        self.damping = non_negative("damping", damping, "N s/m")
+        self.friction = non_negative("friction", friction)
+        self.slip_speed = positive("slip_speed", slip_speed, "m/s")
+        self._slip_speed_sq = self.slip_speed * self.slip_speed
+
+    def wrench(self, t: float, p_tip_world: np.ndarray, v_tip_world: np.ndarray) -> ContactState:
+        """Return the contact for the tip at ``p_tip_world`` [m] moving at ``v_tip_world`` [m/s].
+
+        Both vectors are (3,) in the world frame; ``t`` [s] feeds the stiffness law.
+        """
+        distance, n_world = self.surface.distance_and_normal(p_tip_world)
+        if distance >= 0.0:
+            return ContactState(np.zeros(3), 0.0, 0.0, n_world, False, 0.0)
+        depth = -distance
+        k = self.stiffness(t, p_tip_world)
+        v_normal = float(n_world @ v_tip_world)
+        normal_force = k * depth - self.damping * v_normal
+        if normal_force <= 0.0:
+            return ContactState(np.zeros(3), 0.0, depth, n_world, True, k)
+        force_world = normal_force * n_world
+        if self.friction > 0.0:
+            v_tangent = v_tip_world - v_normal * n_world
+            speed_sq = float(v_tangent @ v_tangent)
+            scale = self.friction * normal_force / math.sqrt(speed_sq + self._slip_speed_sq)
+            force_world = force_world - scale * v_tangent
+        return ContactState(force_world, normal_force, depth, n_world, True, k)
