@@ -73,7 +73,7 @@ class AdmittanceController:
     def _blocked_direction(self, e_realised: float) -> float:
         """Return +1 if outward motion was blocked, -1 if inward, 0 if nothing was."""
         shortfall = self.e - e_realised
-        return float((shortfall > 0.0) - (shortfall < 0.0))
+        return float(int(shortfall > 0.0) - int(shortfall < 0.0))
 
     def _advance(self, drive: float) -> float:
         """Integrate ``m e'' = drive - b e' - k e`` over one tick; ``drive`` in [N]."""

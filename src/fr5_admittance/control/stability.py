@@ -151,7 +151,9 @@ def max_stable_sigma(
 
     Bisection on the worst spectral radius over ``samples`` stiffness values spread evenly over
     ``[k_e_min, k_e_max]`` (ends included). The search starts from the bracket
-    ``(0, dt*b/m)``, since sigma beyond the Routh bound is rejected anyway.
+    ``(0, dt*b/m)``, since sigma beyond the Routh bound is rejected anyway. (For the
+    controller as implemented the sampled bound has come out equal to ``dt*b/m`` whenever the
+    admittance loop itself is stable.)
 
     Raises:
         UnstableSettings: the loop is unstable even without adaptation (pure AC).
@@ -187,7 +189,8 @@ class StabilityReport:
         ki: the same as an integral gain ``sigma/dt`` [1/s].
         paper_bound: eq. 22's bound on sigma [-].
         routh_sigma_bound: continuous Routh bound ``dt*b/m`` on sigma [-].
-        exact_sigma_bound: largest stable sigma of the sampled loop over the range [-].
+        exact_sigma_bound: largest stable sigma of the sampled loop over the range [-]; 0 when
+            even the pure admittance loop is unstable there.
         message: one line naming the values.
     """
 

@@ -34,7 +34,7 @@ R0_UNITS = ("N/s^2", "per_sample")
 
 def _sign(x: float) -> float:
     """Return -1, 0 or +1 (``math.copysign`` would give +-1 at zero)."""
-    return float((x > 0.0) - (x < 0.0))
+    return float(int(x > 0.0) - int(x < 0.0))
 
 
 def fhan(x1: float, x2: float, r: float, h: float) -> float:
