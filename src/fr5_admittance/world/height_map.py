@@ -142,12 +142,13 @@ class HeightMap(Surface):
         ix = min(int(fx), self._nx - 2)
         iy = min(int(fy), self._ny - 2)
         u, v = fx - ix, fy - iy
-        c = self._coeffs[iy, ix]
-        cu = c @ np.array((1.0, u, u * u, u * u * u))  # (4,): C @ U
-        cdu = c @ np.array((0.0, 1.0, 2.0 * u, 3.0 * u * u))  # C @ dU/du
-        h = float(cu[0] + v * (cu[1] + v * (cu[2] + v * cu[3])))
-        hy = float(cu[1] + v * (2.0 * cu[2] + 3.0 * v * cu[3])) / self.spacing
-        hx = float(cdu[0] + v * (cdu[1] + v * (cdu[2] + v * cdu[3]))) / self.spacing
+        # rows of C are powers of v; each row is evaluated in u (and d/du) by Horner
+        rows = self._coeffs[iy, ix].tolist()
+        r = [c0 + u * (c1 + u * (c2 + u * c3)) for c0, c1, c2, c3 in rows]
+        dr = [c1 + u * (2.0 * c2 + 3.0 * u * c3) for _, c1, c2, c3 in rows]
+        h = r[0] + v * (r[1] + v * (r[2] + v * r[3]))
+        hx = (dr[0] + v * (dr[1] + v * (dr[2] + v * dr[3]))) / self.spacing
+        hy = (r[1] + v * (2.0 * r[2] + 3.0 * v * r[3])) / self.spacing
         if not self._x0 <= x <= self._x1:
             hx = 0.0
         if not self._y0 <= y <= self._y1:
