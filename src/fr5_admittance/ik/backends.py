@@ -1,0 +1,280 @@
+"""Persistent QP backends for :class:`~fr5_admittance.ik.solver.DiffIK`.
+
+Each backend solves ``min 1/2 v^T H v + c^T v  s.t.  lower <= v <= upper, G v <= h`` for a
+fixed size (``nv`` variables, ``m`` general rows), keeping the solver alive between control
+periods: OSQP is set up once with a fixed sparsity (dense upper-triangular ``P``, ``A`` = the
+identity stacked on ``G``) and then only updated and warm-started; proxsuite's dense proxqp
+is initialised once and updated with warm start; daqp is a single C call; any other qpsolvers
+backend goes through ``qpsolvers.solve_problem`` (rebuilt every call: slow, but available).
+"""
+
+from __future__ import annotations
+
+import abc
+import ctypes
+from typing import NamedTuple
+
+import numpy as np
+import qpsolvers
+import scipy.sparse as sparse
+
+from ..errors import InvalidParameter
+from .settings import SOLVER_SETTINGS
+
+__all__ = [
+    "Backend",
+    "BackendResult",
+    "DaqpBackend",
+    "OsqpBackend",
+    "ProxqpBackend",
+    "QpsolversBackend",
+    "available",
+    "make_backend",
+]
+
+#: proxqp's absolute tolerance: exact enough to meet the violation check before clipping.
+PROXQP_EPS = 1e-9
+#: Methods of OSQP's extension solver object that the fast path calls.
+_OSQP_RAW_API = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
+#: daqp's "minus infinity" for one-sided rows (daqp treats |b| >= 1e30 as unbounded).
+DAQP_INFINITY = 1e30
+
+
+class BackendResult(NamedTuple):
+    """What a backend returns: ``x`` (``None`` on failure), a status text, the iterations."""
+
+    x: np.ndarray | None
+    status: str
+    iterations: int
+
+
+class Backend(abc.ABC):
+    """A QP solver kept alive across control periods, for ``nv`` variables and ``m`` rows.
+
+    Args:
+        nv: number of variables.
+        m: number of general rows ``G v <= h`` (0 for a pure box).
+        settings: backend keyword settings over our defaults.
+    """
+
+    name = ""
+
+    def __init__(self, nv: int, m: int, settings: dict[str, object] | None = None) -> None:
+        self.nv = nv
+        self.m = m
+        self.settings = {**SOLVER_SETTINGS.get(self.name, {}), **(settings or {})}
+
+    @abc.abstractmethod
+    def solve(
+        self,
+        H: np.ndarray,
+        c: np.ndarray,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        G: np.ndarray,
+        h: np.ndarray,
+    ) -> BackendResult:
+        """Solve the QP; ``G`` is ``m x nv`` and ``h`` length ``m`` (both empty when m = 0)."""
+
+    def reset(self) -> None:  # noqa: B027 - stateless backends need no reset
+        """Drop warm-start information (the next solve starts cold)."""
+
+
+class OsqpBackend(Backend):
+    """A persistent ``osqp.OSQP``: set up once, then ``update(Px=, q=, l=, u=, Ax=)`` per call."""
+
+    name = "osqp"
+
+    def __init__(self, nv: int, m: int, settings: dict[str, object] | None = None) -> None:
+        super().__init__(nv, m, settings)
+        import osqp
+
+        self._osqp_module = osqp
+        self.settings.setdefault("warm_starting", True)
+        rows, cols = np.triu_indices(nv)
+        order = np.lexsort((rows, cols))  # CSC: column by column, rows ascending
+        self._p_rows, self._p_cols = rows[order], cols[order]
+        self._Ax = np.zeros((nv, 1 + m))  # column j of A = [e_j; G[:, j]]
+        self._Ax[:, 0] = 1.0
+        self._l = np.full(nv + m, -np.inf)
+        self._u = np.full(nv + m, np.inf)
+        self._solver = None
+        self._raw = None
+        self._solved = osqp.SolverStatus.OSQP_SOLVED
+
+    def _setup(self, Px: np.ndarray, c: np.ndarray) -> None:
+        nv, m = self.nv, self.m
+        # Built directly in CSC so the data order is exactly that of Px and self._Ax.
+        P = sparse.csc_matrix(
+            (Px, self._p_rows, np.r_[0, np.cumsum(np.arange(1, nv + 1))]), shape=(nv, nv)
+        )
+        a_rows = np.concatenate([np.r_[j, nv + np.arange(m)] for j in range(nv)])
+        A = sparse.csc_matrix(
+            (self._Ax.ravel(), a_rows, np.arange(0, nv * (1 + m) + 1, 1 + m)),
+            shape=(nv + m, nv),
+        )
+        solver = self._osqp_module.OSQP()
+        solver.setup(P, c, A, self._l, self._u, **self.settings)
+        self._solver = solver
+        # The Python wrapper's update() and solve() cost ~35 us per call in bookkeeping
+        # (bounds re-clipping, derivative caches, an info namespace); the extension object it
+        # wraps takes the same data directly. Use it when it is there (osqp >= 1.0).
+        raw = getattr(solver, "_solver", None)
+        self._raw = raw if all(hasattr(raw, k) for k in _OSQP_RAW_API) else None
+
+    def solve(self, H, c, lower, upper, G, h) -> BackendResult:
+        """Update the persistent OSQP problem and solve it, warm-started."""
+        nv = self.nv
+        Px = H[self._p_rows, self._p_cols]
+        self._l[:nv] = lower
+        self._u[:nv] = upper
+        if self.m:
+            self._Ax[:, 1:] = G.T
+            self._u[nv:] = h
+        Ax = self._Ax.ravel() if self.m else None
+        if self._solver is None:
+            self._setup(Px, c)
+        elif self._raw is not None:
+            self._raw.update_data_vec(q=c, l=self._l, u=self._u)
+            self._raw.update_data_mat(P_x=Px, P_i=None, A_x=Ax, A_i=None)
+        elif self.m:
+            self._solver.update(Px=Px, q=c, l=self._l, u=self._u, Ax=Ax)
+        else:
+            self._solver.update(Px=Px, q=c, l=self._l, u=self._u)
+        if self._raw is not None:
+            self._raw.solve()
+            info, x = self._raw.info, self._raw.solution.x
+        else:
+            result = self._solver.solve(raise_error=False)
+            info, x = result.info, result.x
+        solved = info.status_val == self._solved
+        return BackendResult(np.array(x) if solved else None, str(info.status), int(info.iter))
+
+    def reset(self) -> None:
+        """Forget the previous solution (the next call sets OSQP up again)."""
+        self._solver = None
+
+
+class ProxqpBackend(Backend):
+    """A persistent proxsuite ``proxqp.dense.QP`` with box constraints, warm-started."""
+
+    name = "proxqp"
+
+    def __init__(self, nv: int, m: int, settings: dict[str, object] | None = None) -> None:
+        super().__init__(nv, m, settings)
+        from proxsuite import proxqp
+
+        self._proxqp = proxqp
+        self._qp = None
+        self._l = np.full(m, -np.inf)
+
+    def _init(self, H, c, lower, upper, G, h) -> None:
+        proxqp = self._proxqp
+        qp = proxqp.dense.QP(self.nv, 0, self.m, True)
+        qp.settings.eps_abs = float(self.settings.get("eps_abs", PROXQP_EPS))
+        qp.settings.eps_rel = float(self.settings.get("eps_rel", 0.0))
+        qp.settings.verbose = bool(self.settings.get("verbose", False))
+        C, c_lower, c_upper = (G, self._l, h) if self.m else (None, None, None)
+        qp.init(H, c, None, None, C, c_lower, c_upper, lower, upper)
+        self._qp = qp
+
+    def _warm_start(self) -> None:
+        # Only once a result exists: proxsuite 0.8 crashes when asked to warm-start from none.
+        self._qp.settings.initial_guess = self._proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+
+    def solve(self, H, c, lower, upper, G, h) -> BackendResult:
+        """Update the persistent proxqp problem and solve it, warm-started."""
+        first = self._qp is None
+        if first:
+            self._init(H, c, lower, upper, G, h)
+        elif self.m:
+            self._qp.update(H=H, g=c, C=G, l=self._l, u=h, l_box=lower, u_box=upper)
+        else:
+            self._qp.update(H=H, g=c, l_box=lower, u_box=upper)
+        self._qp.solve()
+        if first:
+            self._warm_start()
+        info = self._qp.results.info
+        solved = info.status == self._proxqp.QPSolverOutput.PROXQP_SOLVED
+        x = np.array(self._qp.results.x) if solved else None
+        return BackendResult(x, str(info.status), int(info.iter))
+
+    def reset(self) -> None:
+        """Forget the previous solution (the next call initialises proxqp again)."""
+        self._qp = None
+
+
+class DaqpBackend(Backend):
+    """daqp, a dual active-set solver in C: one call per period (its set-up is negligible)."""
+
+    name = "daqp"
+
+    def __init__(self, nv: int, m: int, settings: dict[str, object] | None = None) -> None:
+        super().__init__(nv, m, settings)
+        import daqp
+
+        self._daqp = daqp
+        self._bupper = np.zeros(nv + m)
+        self._blower = np.full(nv + m, -DAQP_INFINITY)
+        self._sense = np.zeros(nv + m, dtype=ctypes.c_int)
+        self._A = np.zeros((m, nv))
+
+    def solve(self, H, c, lower, upper, G, h) -> BackendResult:
+        """Solve with daqp (box rows first, then ``G`` rows)."""
+        nv = self.nv
+        self._bupper[:nv] = upper
+        self._blower[:nv] = lower
+        if self.m:
+            self._A[:] = G
+            self._bupper[nv:] = h
+        self._sense[:] = 0
+        x, _, exitflag, info = self._daqp.solve(
+            H, c, self._A, self._bupper, self._blower, self._sense, **self.settings
+        )
+        solved = exitflag > 0
+        return BackendResult(
+            np.array(x) if solved else None, f"exitflag {exitflag}", int(info["iterations"])
+        )
+
+
+class QpsolversBackend(Backend):
+    """Any other qpsolvers backend, through ``qpsolvers.solve_problem`` (no persistence)."""
+
+    def __init__(
+        self, name: str, nv: int, m: int, settings: dict[str, object] | None = None
+    ) -> None:
+        self.name = name
+        super().__init__(nv, m, settings)
+
+    def solve(self, H, c, lower, upper, G, h) -> BackendResult:
+        """Build a ``qpsolvers.Problem`` and solve it."""
+        G_, h_ = (G, h) if self.m else (None, None)
+        problem = qpsolvers.Problem(H, c, G_, h_, lb=lower, ub=upper)
+        solution = qpsolvers.solve_problem(problem, solver=self.name, **self.settings)
+        found = solution.found and solution.x is not None
+        return BackendResult(
+            np.asarray(solution.x, dtype=float) if found else None,
+            "found" if found else "not found",
+            -1,
+        )
+
+
+_PERSISTENT: dict[str, type[Backend]] = {
+    "osqp": OsqpBackend,
+    "proxqp": ProxqpBackend,
+    "daqp": DaqpBackend,
+}
+
+
+def available() -> list[str]:
+    """Return the backend names usable here (installed qpsolvers backends)."""
+    return list(qpsolvers.available_solvers)
+
+
+def make_backend(name: str, nv: int, m: int, settings: dict[str, object] | None = None) -> Backend:
+    """Return a backend by name: persistent for osqp, proxqp, daqp; qpsolvers for the rest."""
+    if name not in qpsolvers.available_solvers:
+        raise InvalidParameter("solver", name, "an installed QP backend: " + ", ".join(available()))
+    if name in _PERSISTENT:
+        return _PERSISTENT[name](nv, m, settings)
+    return QpsolversBackend(name, nv, m, settings)

@@ -1,0 +1,70 @@
+"""Keep joint positions inside their limits (shrunk by a margin), with recovery from outside."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..._checks import in_range, non_negative
+from ...errors import LimitDefinitionError
+from ...robot import RobotModel
+from ..types import Bounds
+from .limit import Limit
+
+__all__ = ["ConfigurationLimit"]
+
+#: Fraction of the remaining distance to a limit that one period may cover (as in pink).
+DEFAULT_POSITION_GAIN = 0.5
+
+
+class ConfigurationLimit(Limit):
+    """Box ``gain (lower + margin - q) / dt <= v <= gain (upper - margin - q) / dt``.
+
+    When a joint starts outside the shrunk range (inside the margin, or past the limit), the
+    bound on its outward side becomes 0: the joint may stay or move back inside, never further
+    out, and the box always contains ``v = 0`` (never infeasible). Joints without finite limits
+    are skipped.
+
+    Args:
+        robot: the model; its ``limits.lower`` / ``limits.upper`` [rad] are used.
+        margin: distance kept from each limit [rad], >= 0 and below half each joint's range.
+        gain: fraction of the remaining distance allowed per period, in (0, 1].
+        joints: names of the limited joints; all when ``None``.
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        margin: float = 0.0,
+        gain: float = DEFAULT_POSITION_GAIN,
+        joints: Sequence[str] | None = None,
+    ) -> None:
+        super().__init__(robot, joints)
+        lower = robot.limits.lower[self.indices]
+        upper = robot.limits.upper[self.indices]
+        finite = np.isfinite(lower) & np.isfinite(upper)
+        self.indices = self.indices[finite]
+        self.margin = non_negative("margin", margin, "rad")
+        self.gain = in_range("gain", gain, 0.0, 1.0, low_open=True)
+        self.lower = robot.limits.lower[self.indices] + self.margin
+        self.upper = robot.limits.upper[self.indices] - self.margin
+        bad = np.flatnonzero(self.lower >= self.upper)
+        if bad.size:
+            joint = robot.joint_names[int(self.indices[bad[0]])]
+            raise LimitDefinitionError(
+                f"ConfigurationLimit: margin {self.margin:g} rad leaves no range for joint "
+                f"{joint!r}; it must be below half the joint's range"
+            )
+
+    def bounds(self, robot: RobotModel, dt: float) -> Bounds:
+        """Return the position-derived box on ``v`` [rad/s]; 0 on the outward side if outside."""
+        q = self._select(robot.q)
+        scale = self.gain / dt
+        upper = np.subtract(self.upper, q)
+        upper *= scale
+        np.maximum(upper, 0.0, out=upper)
+        lower = np.subtract(self.lower, q)
+        lower *= scale
+        np.minimum(lower, 0.0, out=lower)
+        return self._box(lower, upper)

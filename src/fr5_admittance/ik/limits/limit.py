@@ -1,0 +1,126 @@
+"""Base class of IK limits: a limit bounds the joint velocity ``v`` [rad/s] for this period.
+
+A limit yields a box ``Bounds(lower, upper)`` on ``v`` and, where a box cannot say it (a
+Cartesian tool-speed limit, say), general rows ``Constraint(G, h)`` with ``G v <= h``. The
+joint-subset bookkeeping every joint-space limit needs lives here, once.
+
+Boxes are intersected in order of :attr:`Limit.priority` (lower first). Safety limits
+(position, velocity) have priority 0 and always admit ``v = 0``, so their intersection is
+never empty. When a later box would cross the current one (an acceleration limit asking for
+more speed than a position limit allows), it is clamped into it: the joint gets the value of
+the earlier box nearest to the later one. See :func:`~fr5_admittance.ik.problem.intersect`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ...errors import InvalidParameter
+from ...robot import RobotModel
+from ..types import Bounds, Constraint
+
+__all__ = ["Limit", "joint_indices"]
+
+#: Priority of safety limits (position, velocity): they win when boxes cross.
+SAFETY_PRIORITY = 0
+#: Priority of comfort limits (acceleration): clamped into the safety box when they cross it.
+COMFORT_PRIORITY = 1
+
+
+def joint_indices(robot: RobotModel, joints: Sequence[str] | None) -> np.ndarray:
+    """Return the velocity indices of ``joints`` (all joints when ``None``), sorted."""
+    if joints is None:
+        return np.arange(robot.nv)
+    indices: list[int] = []
+    for name in joints:
+        if not robot.model.existJointName(name):
+            raise InvalidParameter(
+                "joints", name, "a joint of " + robot.name + ": " + ", ".join(robot.joint_names)
+            )
+        joint = robot.model.joints[robot.model.getJointId(name)]
+        indices.extend(range(joint.idx_v, joint.idx_v + joint.nv))
+    return np.array(sorted(set(indices)), dtype=int)
+
+
+class Limit:
+    """A bound on the joint velocity for one control period, over a subset of joints.
+
+    Args:
+        robot: the model the limit applies to (sizes and joint names).
+        joints: names of the joints it limits; all joints when ``None``.
+
+    Attributes:
+        indices: velocity indices of the limited joints.
+        priority: boxes are intersected in increasing priority; earlier ones win.
+    """
+
+    priority: int = SAFETY_PRIORITY
+
+    def __init__(self, robot: RobotModel, joints: Sequence[str] | None = None) -> None:
+        self.nv = robot.nv
+        self.indices = joint_indices(robot, joints)
+
+    @property
+    def indices(self) -> np.ndarray:
+        """Velocity indices of the limited joints (sorted)."""
+        return self._indices
+
+    @indices.setter
+    def indices(self, indices: np.ndarray) -> None:
+        self._indices = np.asarray(indices, dtype=int)
+        self._all = self._indices.size == self.nv  # sorted and unique: then it is 0..nv-1
+        self._full_lower = np.full(self.nv, -np.inf)
+        self._full_upper = np.full(self.nv, np.inf)
+
+    def _select(self, values: np.ndarray) -> np.ndarray:
+        """Return the entries of an ``nv`` vector for the limited joints (no copy if all)."""
+        return values if self._all else values[self._indices]
+
+    @property
+    def constraint_rows(self) -> int:
+        """Number of rows :meth:`constraint` yields when active (fixed, for persistent QPs)."""
+        return 0
+
+    def bounds(self, robot: RobotModel, dt: float) -> Bounds | None:
+        """Return the box on ``v`` [rad/s] at the current kinematics, or ``None`` if none.
+
+        Args:
+            robot: the model, already updated at the current configuration.
+            dt: control period [s].
+        """
+        return None
+
+    def constraint(self, robot: RobotModel, dt: float) -> Constraint:
+        """Return general rows ``G v <= h``; inactive by default."""
+        return Constraint()
+
+    def record(self, v: np.ndarray) -> None:
+        """Remember the velocity [rad/s] commanded this period (stateful limits override)."""
+
+    def reset(self) -> None:
+        """Forget any state kept between periods."""
+
+    def _box(self, lower: np.ndarray, upper: np.ndarray) -> Bounds:
+        """Expand bounds on the limited joints to a full ``nv`` box (others unbounded).
+
+        With a joint subset the result reuses preallocated arrays: read it before the next
+        call (the QP assembly does).
+        """
+        if self._all:
+            return Bounds(lower, upper)
+        self._full_lower[self._indices] = lower
+        self._full_upper[self._indices] = upper
+        return Bounds(self._full_lower, self._full_upper)
+
+    def _per_joint(self, name: str, value: object, unit: str) -> np.ndarray:
+        """Return ``value`` (scalar or one per limited joint) as positive per-joint values."""
+        array = np.asarray(value, dtype=float)
+        if array.ndim == 0:
+            array = np.full(self.indices.size, float(array))
+        if array.shape != (self.indices.size,):
+            raise InvalidParameter(name, value, f"a scalar or {self.indices.size} values [{unit}]")
+        if not np.all(np.isfinite(array)) or np.any(array <= 0.0):
+            raise InvalidParameter(name, value, f"finite values > 0 [{unit}]")
+        return array

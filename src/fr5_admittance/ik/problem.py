@@ -1,0 +1,131 @@
+"""Assemble the IK quadratic program from tasks and limits: the one place the QP is built.
+
+    minimise    1/2 v^T H v + c^T v          (sum of the tasks' objectives)
+    subject to  lower <= v <= upper          (intersection of the limits' boxes)
+                G v <= h                     (stacked general rows, if any)
+
+over the joint velocity ``v`` [rad/s] held for one control period ``dt`` [s].
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+import qpsolvers
+
+from .._checks import positive
+from ..errors import InvalidParameter
+from ..robot import RobotModel
+from .limits import Limit
+from .tasks import Task
+from .types import Bounds, Constraint, Objective
+
+__all__ = [
+    "UNBOUNDED_VELOCITY",
+    "build_ik",
+    "intersect",
+    "sum_objectives",
+    "stack_constraints",
+    "velocity_bounds",
+    "violation",
+]
+
+#: Stand-in for "no bound" handed to QP backends, some of which reject infinities [rad/s].
+#: No joint reaches it; it only keeps every backend's arithmetic finite.
+UNBOUNDED_VELOCITY = 1e6
+
+
+def sum_objectives(robot: RobotModel, tasks: Iterable[Task], dt: float) -> Objective:
+    """Return the sum of the tasks' objectives at the robot's current kinematics."""
+    H = np.zeros((robot.nv, robot.nv))
+    c = np.zeros(robot.nv)
+    for task in tasks:
+        term = task.objective(robot, dt)
+        H += term.H
+        c += term.c
+    return Objective(H, c)
+
+
+def intersect(lower: np.ndarray, upper: np.ndarray, box: Bounds) -> None:
+    """Intersect the box ``[lower, upper]`` with ``box`` in place; ``[lower, upper]`` wins.
+
+    Where ``box`` does not cross the current box the result is the usual intersection; where
+    it lies wholly above (below) it, both bounds collapse to the current upper (lower) bound,
+    the point of the current box nearest to ``box``. So the result is never empty if the
+    current box is not, and intersecting in priority order is deterministic.
+    """
+    # clip(x, lower, upper) written as min(max(x, lower), upper): np.clip costs 4x more here.
+    new_upper = np.maximum(box.upper, lower)
+    np.minimum(new_upper, upper, out=new_upper)
+    np.maximum(box.lower, lower, out=lower)
+    np.minimum(lower, upper, out=lower)
+    upper[:] = new_upper
+
+
+def ordered(limits: Iterable[Limit]) -> list[Limit]:
+    """Return ``limits`` sorted by priority (stable: equal priorities keep their order)."""
+    return sorted(limits, key=lambda limit: limit.priority)
+
+
+def velocity_bounds(robot: RobotModel, limits: Iterable[Limit], dt: float) -> Bounds:
+    """Return the intersection of the limits' boxes, finite (see :data:`UNBOUNDED_VELOCITY`)."""
+    lower = np.full(robot.nv, -UNBOUNDED_VELOCITY)
+    upper = np.full(robot.nv, UNBOUNDED_VELOCITY)
+    for limit in ordered(limits):
+        box = limit.bounds(robot, dt)
+        if box is not None:
+            intersect(lower, upper, box)
+    return Bounds(lower, upper)
+
+
+def stack_constraints(robot: RobotModel, limits: Iterable[Limit], dt: float) -> Constraint:
+    """Return the limits' general rows stacked into one ``Constraint(G, h)`` (maybe inactive)."""
+    rows = [limit.constraint(robot, dt) for limit in limits]
+    rows = [row for row in rows if not row.inactive]
+    if not rows:
+        return Constraint()
+    return Constraint(np.vstack([row.G for row in rows]), np.concatenate([row.h for row in rows]))
+
+
+def build_ik(
+    robot: RobotModel,
+    tasks: Sequence[Task],
+    limits: Sequence[Limit],
+    dt: float,
+) -> qpsolvers.Problem:
+    """Return the IK quadratic program at the robot's current kinematics.
+
+    Args:
+        robot: the model, already updated at the current configuration.
+        tasks: tasks whose objectives are summed.
+        limits: limits whose boxes are intersected and whose rows are stacked.
+        dt: control period [s].
+
+    Returns:
+        ``qpsolvers.Problem(P=H, q=c, G, h, lb=lower, ub=upper)`` over ``v`` [rad/s].
+    """
+    dt = positive("dt", dt, "s")
+    if not tasks:
+        raise InvalidParameter("tasks", tasks, "at least one task")
+    objective = sum_objectives(robot, tasks, dt)
+    box = velocity_bounds(robot, limits, dt)
+    rows = stack_constraints(robot, limits, dt)
+    return qpsolvers.Problem(objective.H, objective.c, rows.G, rows.h, lb=box.lower, ub=box.upper)
+
+
+def violation(
+    v: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    G: np.ndarray | None = None,
+    h: np.ndarray | None = None,
+) -> float:
+    """Return the largest constraint violation of ``v`` (0 if feasible; inf if not finite)."""
+    if not math.isfinite(float(v @ v)):  # one cheap test for NaN or inf anywhere
+        return math.inf
+    worst = max(float((lower - v).max()), float((v - upper).max()), 0.0)
+    if G is not None and h is not None and G.shape[0]:
+        worst = max(worst, float((G @ v - h).max()))
+    return worst

@@ -1,0 +1,32 @@
+"""Penalise joint velocity itself: ``1/2 ||diag(cost) v||^2`` (Tikhonov regularisation)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...robot import RobotModel
+from ..types import Objective
+from .task import Task, cost_vector
+
+__all__ = ["DampingTask"]
+
+
+class DampingTask(Task):
+    """Keep joint velocities small: residual ``v`` weighted by ``cost`` [cost s/rad].
+
+    Args:
+        cost: a scalar or one value per joint (>= 0).
+    """
+
+    def __init__(self, cost: float | np.ndarray) -> None:
+        super().__init__()
+        self._cost = cost
+        cost_vector("cost", cost, np.size(cost))  # validate now; sized per robot below
+
+    def objective(self, robot: RobotModel, dt: float) -> Objective:
+        """Return ``H = diag(cost^2)``, ``c = 0``."""
+        w = cost_vector("cost", self._cost, robot.nv)
+        return Objective(np.diag(w * w), np.zeros(robot.nv))
+
+    def __repr__(self) -> str:
+        return f"DampingTask(cost={self._cost!r})"

@@ -1,0 +1,118 @@
+"""Track the pose of one robot frame (e.g. the tool tip) toward a target pose.
+
+Error convention: with ``T_target_frame = T_world_target^-1 T_world_frame``, the error is the
+twist ``e = log6(T_target_frame)`` (linear part first), expressed in the TARGET frame. It is
+zero on target, and its Jacobian is ``J = Jlog6(T_target_frame) J_frame`` with ``J_frame`` the
+frame Jacobian in the frame itself (``pin.LOCAL``). Because ``e`` lives in the target frame,
+per-axis costs act along the target's axes: ``orientation_cost=[1, 1, 0]`` leaves the tool's
+spin about the target z axis free (what a polishing pad needs).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ..._checks import finite_array, non_negative
+from ...robot import RobotModel
+from ..types import Objective
+from .task import DEFAULT_GAIN, TargetNotSet, Task, cost_vector, weighted_least_squares
+
+__all__ = ["FrameTask"]
+
+#: Levenberg-Marquardt damping scale [unitless]: mu = lm_damping * ||W e||^2 grows with the
+#: squared weighted error, bounding velocities toward far or unreachable targets.
+DEFAULT_LM_DAMPING = 1.0
+#: Constant Tikhonov damping on v, always present, so the Hessian stays invertible at exact
+#: singularities even on target.
+DEFAULT_DAMPING = 1e-6
+
+
+class FrameTask(Task):
+    """Drive frame ``frame`` to a target pose ``T_world_target``.
+
+    Args:
+        frame: frame name in the robot model (e.g. ``"tool_tip"``).
+        position_cost: cost per metre of error [cost/m]; a scalar or 3 values along the target
+            frame's x, y, z.
+        orientation_cost: cost per radian of error [cost/rad]; a scalar or 3 values about the
+            target frame's x, y, z.
+        gain: fraction of the error removed per control period, in (0, 1].
+        lm_damping: Levenberg-Marquardt scale (>= 0): damping ``lm_damping * ||W e||^2``.
+        damping: constant damping on ``v`` (>= 0) added to the LM term.
+    """
+
+    def __init__(
+        self,
+        frame: str,
+        position_cost: float | np.ndarray = 1.0,
+        orientation_cost: float | np.ndarray = 1.0,
+        gain: float = DEFAULT_GAIN,
+        lm_damping: float = DEFAULT_LM_DAMPING,
+        damping: float = DEFAULT_DAMPING,
+    ) -> None:
+        super().__init__(gain)
+        self.frame = str(frame)
+        self.weight = np.concatenate(
+            [
+                cost_vector("position_cost", position_cost, 3),
+                cost_vector("orientation_cost", orientation_cost, 3),
+            ]
+        )
+        self.lm_damping = non_negative("lm_damping", lm_damping)
+        self.damping = non_negative("damping", damping)
+        self.T_world_target: pin.SE3 | None = None
+        self.twist_target: np.ndarray | None = None
+
+    def set_target(self, T_world_target: pin.SE3, twist_target: np.ndarray | None = None) -> None:
+        """Set the target pose and, optionally, its velocity for feed-forward.
+
+        Args:
+            T_world_target: target pose of the frame in the world.
+            twist_target: target's own body twist, in the target frame, linear first
+                [m/s, rad/s]; ``None`` for a target at rest.
+        """
+        self.T_world_target = pin.SE3(T_world_target)
+        self.twist_target = (
+            None if twist_target is None else finite_array("twist_target", twist_target, (6,))
+        )
+
+    def set_target_from_robot(self, robot: RobotModel) -> None:
+        """Set the target to the frame's current pose (the task is then satisfied)."""
+        self.set_target(robot.frame_pose(self.frame))
+
+    def _T_target_frame(self, robot: RobotModel) -> pin.SE3:
+        if self.T_world_target is None:
+            raise TargetNotSet(f"FrameTask({self.frame!r}): call set_target() first")
+        return self.T_world_target.actInv(robot.data.oMf[robot.frame_id(self.frame)])
+
+    def error(self, robot: RobotModel) -> np.ndarray:
+        """Return ``e = log6(T_target_frame)`` in the target frame [m, rad] (linear first)."""
+        return pin.log6(self._T_target_frame(robot)).vector
+
+    def jacobian(self, robot: RobotModel) -> np.ndarray:
+        """Return ``de/dv = Jlog6(T_target_frame) J_frame_local``, a 6 x nv matrix."""
+        T_target_frame = self._T_target_frame(robot)
+        return pin.Jlog6(T_target_frame) @ robot.frame_jacobian(self.frame, pin.LOCAL)
+
+    def objective(self, robot: RobotModel, dt: float) -> Objective:
+        """Return the least-squares objective of ``J v = -gain e / dt (+ feed-forward)``."""
+        fid = robot.frame_id(self.frame)
+        T_target_frame = self._T_target_frame(robot)
+        e = pin.log6(T_target_frame).vector
+        Jlog = pin.Jlog6(T_target_frame)
+        J = Jlog @ pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL)
+        r = (-self.gain / dt) * e
+        if self.twist_target is not None:
+            # The target moving with body twist nu_t changes e by -Jlog6 Ad(T_frame_target) nu_t.
+            r += Jlog @ (T_target_frame.inverse().action @ self.twist_target)
+        we = self.weight * e
+        mu = self.damping + self.lm_damping * float(we @ we)
+        return weighted_least_squares(J, r, self.weight, mu)
+
+    def __repr__(self) -> str:
+        return (
+            f"FrameTask(frame={self.frame!r}, position_cost={self.weight[:3].tolist()}, "
+            f"orientation_cost={self.weight[3:].tolist()}, gain={self.gain}, "
+            f"lm_damping={self.lm_damping}, damping={self.damping})"
+        )
