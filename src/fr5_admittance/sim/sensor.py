@@ -1,0 +1,148 @@
+"""A six-axis force/torque sensor model: frame change, bias and drift, noise, delay, low-pass.
+
+Sign convention: the sensor reports the wrench the environment exerts ON THE TOOL, expressed
+in the sensor frame (moments about the sensor origin). The tool's z axis points into the
+surface, so a pressing contact pushes the tool back along -z and reads ``F_z < 0`` (the
+paper's ``F_d = -10 N``). :func:`pressing_force` returns ``-F_z``, positive when pressing; the
+controllers work with that, so this module owns the sign change.
+
+Pipeline per tick: rotate into the sensor frame -> transport delay (``delay_ticks``) -> add
+bias (+ drift) and white noise -> first-order low-pass (the sensor's own filter) -> optional
+``corrupt`` hook (fault injection).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from .._checks import finite_array, non_negative, positive
+from ..errors import InvalidParameter
+
+__all__ = ["ForceTorqueSensor", "pressing_force"]
+
+NOISE_BLOCK_TICKS = 4096  # [-] noise drawn in blocks: one RNG call per block, not per tick
+
+Corruption = Callable[[int, np.ndarray], np.ndarray]
+
+
+def pressing_force(wrench_sensor: np.ndarray) -> float:
+    """Return the pressing force [N] along the tool z axis: ``-F_z``, positive when pressing."""
+    return -float(wrench_sensor[2])
+
+
+def _six(name: str, value: object) -> np.ndarray:
+    array = finite_array(name, value)
+    if array.shape == ():
+        return np.full(6, float(array))
+    if array.shape != (6,):
+        raise InvalidParameter(name, value, "a number or an array of shape (6,)")
+    return array.copy()
+
+
+class ForceTorqueSensor:
+    """A six-axis F/T sensor sampled once per control tick.
+
+    Args:
+        dt: sampling (control) period [s].
+        noise_std_force: standard deviation of the force noise [N] per axis.
+        noise_std_torque: standard deviation of the torque noise [N m] per axis.
+        bias: constant offset (6,) [N, N m] added to the reading (a number: all axes).
+        delay_ticks: transport delay [ticks]; the reading at tick k shows tick k - delay.
+        cutoff_hz: cut-off [Hz] of the first-order low-pass, ``None`` for none.
+        bias_drift_rate: drift (6,) [N/s, N m/s] of the bias (a number: all axes).
+        seed: seed of the noise generator.
+
+    Attributes:
+        corrupt: ``None`` or ``corrupt(tick, wrench_sensor) -> wrench_sensor``, applied last
+            (fault injection: spikes, saturation, a stuck channel, ...).
+    """
+
+    def __init__(
+        self,
+        dt: float,
+        noise_std_force: float = 0.0,
+        noise_std_torque: float = 0.0,
+        bias: object = 0.0,
+        delay_ticks: int = 0,
+        cutoff_hz: float | None = None,
+        bias_drift_rate: object = 0.0,
+        seed: int | None = None,
+    ) -> None:
+        self.dt = positive("dt", dt, "s")
+        self.noise_std = np.array(
+            [non_negative("noise_std_force", noise_std_force, "N")] * 3
+            + [non_negative("noise_std_torque", noise_std_torque, "N m")] * 3
+        )
+        self.bias = _six("bias", bias)
+        self.bias_drift_rate = _six("bias_drift_rate", bias_drift_rate)
+        delay = non_negative("delay_ticks", delay_ticks, "ticks")
+        if delay != int(delay):
+            raise InvalidParameter("delay_ticks", delay_ticks, "a whole number of ticks >= 0")
+        self.delay_ticks = int(delay)
+        self.cutoff_hz = None if cutoff_hz is None else positive("cutoff_hz", cutoff_hz, "Hz")
+        # exact discretisation of y' = (x - y) / tau for x held over a tick
+        self._alpha = (
+            1.0
+            if self.cutoff_hz is None
+            else 1.0 - math.exp(-2.0 * math.pi * self.cutoff_hz * self.dt)
+        )
+        self._noisy = bool(np.any(self.noise_std > 0.0))
+        self._rng = np.random.default_rng(seed)
+        self.corrupt: Corruption | None = None
+        self.reset()
+
+    @property
+    def time_constant(self) -> float | None:
+        """Time constant [s] of the low-pass, ``1 / (2 pi cutoff_hz)``, or ``None``."""
+        return None if self.cutoff_hz is None else 1.0 / (2.0 * math.pi * self.cutoff_hz)
+
+    def reset(self, wrench_sensor: object = None) -> None:
+        """Restart at tick 0 with the delay line and filter holding ``wrench_sensor`` (6,)."""
+        start = np.zeros(6) if wrench_sensor is None else _six("wrench_sensor", wrench_sensor)
+        self.tick = 0
+        self._line = np.tile(start, (self.delay_ticks + 1, 1))
+        self._head = 0
+        self._filtered = start.copy()
+        self._noise = np.zeros((0, 6))
+        self._noise_index = 0
+
+    def add_bias(self, delta: object) -> None:
+        """Step the bias by ``delta`` (6,) [N, N m] from now on (fault injection)."""
+        self.bias = self.bias + _six("delta", delta)
+
+    def _next_noise(self) -> np.ndarray:
+        if self._noise_index >= self._noise.shape[0]:
+            self._noise = self._rng.standard_normal((NOISE_BLOCK_TICKS, 6)) * self.noise_std
+            self._noise_index = 0
+        noise = self._noise[self._noise_index]
+        self._noise_index += 1
+        return noise
+
+    def measure(self, wrench_world: np.ndarray, R_world_sensor: np.ndarray) -> np.ndarray:
+        """Return this tick's reading (6,) ``[F, M]`` [N, N m] in the sensor frame.
+
+        Args:
+            wrench_world: the wrench on the tool (6,), world-aligned axes, moments about the
+                sensor origin.
+            R_world_sensor: orientation (3, 3) of the sensor frame in the world.
+        """
+        # [R^T f, R^T m] as one product: rows of (2, 3) @ R are (R^T f)^T and (R^T m)^T
+        rotated = (np.reshape(wrench_world, (2, 3)) @ R_world_sensor).ravel()
+        line = self._line
+        line[self._head] = rotated
+        self._head = (self._head + 1) % line.shape[0]
+        delayed = line[self._head]  # the oldest entry: written delay_ticks ticks ago
+        raw = delayed + self.bias
+        if self.tick and np.any(self.bias_drift_rate):
+            raw = raw + (self.tick * self.dt) * self.bias_drift_rate
+        if self._noisy:
+            raw = raw + self._next_noise()
+        self._filtered += self._alpha * (raw - self._filtered)
+        self.tick += 1
+        reading = self._filtered.copy()
+        if self.corrupt is not None:
+            reading = np.asarray(self.corrupt(self.tick - 1, reading), dtype=float)
+        return reading

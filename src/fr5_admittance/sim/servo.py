@@ -1,0 +1,78 @@
+"""A joint position servo model: ideal, or a first-order lag, with a transport delay."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._checks import finite_array, non_negative, one_of, positive
+from ..errors import InvalidParameter
+
+__all__ = ["DEFAULT_CONTROL_PERIOD", "FR5_SERVOJ_PERIOD", "JointServo", "SERVO_KINDS"]
+
+DEFAULT_CONTROL_PERIOD = 1e-3  # [s] 1 kHz, the simulation default (design.md)
+FR5_SERVOJ_PERIOD = 8e-3  # [s] 125 Hz ServoJ streaming period of the FR5 (fr5-facts.md)
+SERVO_KINDS = ("ideal", "lag")
+
+
+class JointServo:
+    """How the joints follow a stream of position commands, one per tick.
+
+    ``ideal``: the joints reach the (delayed) command within the tick. ``lag``: each joint
+    follows ``tau * q' = q_cmd - q`` with the command held over the tick, discretised exactly:
+    ``q += (1 - exp(-dt / tau)) * (q_cmd - q)``. A transport delay of ``delay_ticks`` ticks
+    comes first: the command sent at tick k acts at tick k + delay_ticks.
+
+    Args:
+        dt: command period [s].
+        q0: initial joint positions [rad] (also fills the delay line).
+        kind: ``"ideal"`` or ``"lag"``.
+        tau: time constant of the lag [s] (required for ``"lag"``).
+        delay_ticks: transport delay [ticks].
+    """
+
+    def __init__(
+        self,
+        dt: float,
+        q0: np.ndarray,
+        kind: str = "ideal",
+        tau: float | None = None,
+        delay_ticks: int = 0,
+    ) -> None:
+        self.dt = positive("dt", dt, "s")
+        self.kind = one_of("kind", kind, SERVO_KINDS)
+        if self.kind == "lag":
+            if tau is None:
+                raise InvalidParameter("tau", tau, "> 0 [s]", "a lag servo needs a time constant")
+            self.tau: float | None = positive("tau", tau, "s")
+            self._gain = 1.0 - math.exp(-self.dt / self.tau)
+        else:
+            self.tau = None
+            self._gain = 1.0
+        delay = non_negative("delay_ticks", delay_ticks, "ticks")
+        if delay != int(delay):
+            raise InvalidParameter("delay_ticks", delay_ticks, "a whole number of ticks >= 0")
+        self.delay_ticks = int(delay)
+        self.reset(q0)
+
+    def reset(self, q0: np.ndarray) -> None:
+        """Put the joints at ``q0`` [rad], at rest, with the delay line holding ``q0``."""
+        q0 = finite_array("q0", q0)
+        if q0.ndim != 1:
+            raise InvalidParameter("q0", q0, "a 1-D array of joint positions [rad]")
+        self.q = q0.copy()
+        self._line = np.tile(q0, (self.delay_ticks + 1, 1))
+        self._head = 0
+
+    def step(self, q_cmd: np.ndarray) -> np.ndarray:
+        """Send this tick's command ``q_cmd`` [rad]; return the joint positions after it."""
+        line = self._line
+        line[self._head] = q_cmd
+        self._head = (self._head + 1) % line.shape[0]
+        q_target = line[self._head]  # the command sent delay_ticks ticks ago
+        if self.kind == "ideal":
+            self.q = q_target.copy()
+        else:
+            self.q += self._gain * (q_target - self.q)
+        return self.q.copy()
