@@ -26,9 +26,9 @@ CHROMIUM_FLAGS = [
     "--enable-webgl",
     "--ignore-gpu-blocklist",
     "--hide-scrollbars",
-    # Any request that leaves the machine fails at once: proves the page is self-contained.
+    # Any request that leaves the machine fails at once (loopback bypasses the proxy):
+    # an exported page that renders used nothing but itself.
     "--proxy-server=http://127.0.0.1:9",
-    "--proxy-bypass-list=<-loopback>",
 ]
 
 
@@ -45,13 +45,13 @@ def find_chromium() -> str | None:
 
 
 def screenshot(
-    html: Path,
+    page: Path | str,
     out: Path,
     size: tuple[int, int] = (800, 600),
     budget_ms: int = 4000,
     timeout_s: float = 120.0,
 ) -> Path:
-    """Render ``html`` (a local file) in headless Chromium and write a PNG screenshot."""
+    """Render ``page`` (a local file, or a loopback URL) headless and write a PNG screenshot."""
     chromium = find_chromium()
     if chromium is None:
         raise FileNotFoundError(CHROMIUM_MISSING)
@@ -63,7 +63,7 @@ def screenshot(
             f"--window-size={size[0]},{size[1]}",
             f"--virtual-time-budget={budget_ms}",
             f"--screenshot={out}",
-            Path(html).resolve().as_uri(),
+            page if isinstance(page, str) else Path(page).resolve().as_uri(),
         ]
         result = subprocess.run(args, capture_output=True, timeout=timeout_s, check=False)
     if not out.is_file():
