@@ -29,12 +29,17 @@ from .tube import tube_mesh
 __all__ = [
     "DEFAULT_ARROW_SCALE",
     "DEFAULT_CAMERA_DIRECTION",
+    "DEFAULT_FORCE_ERROR_CLIM",
     "PolishScene",
+    "frame_samples",
     "set_camera",
+    "triad_on_top",
 ]
 
 #: Force arrow length per newton [m/N]: 10 mm per N, so a 10 N setpoint draws 0.1 m.
 DEFAULT_ARROW_SCALE = 0.01
+#: Force error at the ends of the arrow's colour map before an executed path sets the legend [N].
+DEFAULT_FORCE_ERROR_CLIM = 2.0
 #: Direction from the scene's centre to the default camera (world frame, unnormalised).
 DEFAULT_CAMERA_DIRECTION = (1.0, -1.3, 0.8)
 #: Vertical field of view of meshcat's default camera [deg] (meshcat viewer source).
@@ -316,7 +321,7 @@ class PolishScene:
         return self._viz.data.oMf[self.tool_frame_id].homogeneous
 
     def _arrow_rgb(self, force_error: float) -> np.ndarray:
-        clim = self.legend.high if self.legend is not None else 1.0
+        clim = self.legend.high if self.legend is not None else DEFAULT_FORCE_ERROR_CLIM
         return diverging_colors(np.array([float(force_error)]), clim)[0]
 
     def _arm_points(self) -> np.ndarray:
