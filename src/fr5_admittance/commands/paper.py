@@ -48,10 +48,12 @@ __all__ = [
     "claims_table",
     "load_settings",
     "readme_block",
+    "readme_block_of",
     "register",
     "reproduce",
     "runs_table",
     "settings_schema",
+    "td_curves",
     "to_json",
     "update_readme",
     "write_figures",
@@ -227,7 +229,7 @@ class Reproduction:
         raise KeyError((surface, controller, variant))
 
 
-def _td_runs() -> list[TDRun]:
+def td_curves() -> list[TDRun]:
     """Run the TD of Fig. 5 (a 10 N step from rest at h = 0.01 s)."""
     ticks = int(round(FIG5_DURATION / FIG5_H))
     t = np.arange(ticks + 1) * FIG5_H
@@ -310,7 +312,7 @@ def reproduce(
             jobs.append((variant, period, gain, kind, controller))
 
     started = time.perf_counter()
-    td = _td_runs()
+    td = td_curves()
     say(f"paper: Fig. 5 TD ({len(td)} curves) in {time.perf_counter() - started:.2f} s")
     runs: list[RunSummary] = []
     variants: list[RunSummary] = []
@@ -536,7 +538,8 @@ def readme_block(rep: Reproduction, figure: str) -> str:
         f"λ = {slow_ms:g} ms the same σ = {sigma:g} gives only K_I = "
         f"{sigma / (slow_ms * 1e-3):g} 1/s and a sine band of {sine_band}, while keeping "
         f"K_I (σ = {sigma * slow_ms / dt_ms:g}) reproduces the {dt_ms:g} ms results within "
-        f"{_pct(worst)} (peaks relative, bands relative or to {BAND_FLOOR:g} N).",
+        f"{_pct(worst)} (peaks relative to ours at {dt_ms:g} ms; bands relative to ours, or "
+        f"to {BAND_FLOOR:g} N where ours are smaller).",
         "",
         f"![Fig. 9 reproduced: force tracking on the sine surface]({figure})",
         README_END,

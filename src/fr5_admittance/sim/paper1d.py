@@ -13,6 +13,7 @@ delay and a first-order servo lag.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
 from dataclasses import dataclass, field, replace
@@ -292,6 +293,7 @@ def check_settings(
     dt: float,
     sigma: float,
     stiffness: Stiffness,
+    k: float = 0.0,
     allow_unstable: bool = False,
 ) -> StabilityReport:
     """Check the sampled loop's stability over the stiffness range before running.
@@ -305,6 +307,7 @@ def check_settings(
         dt: control period [s].
         sigma: per-tick adaptation gain [-] (ignored for AC).
         stiffness: the contact stiffness model; its bounds are checked.
+        k: virtual stiffness [N/m].
         allow_unstable: return the report instead of raising when unstable.
 
     Returns:
@@ -315,9 +318,7 @@ def check_settings(
     """
     one_of("controller", kind, CONTROLLERS)
     k_min, k_max = stiffness.bounds
-    report = check_stability(
-        m=m, b=b, dt=dt, sigma=0.0 if kind == "AC" else sigma, k_e_min=k_min, k_e_max=k_max
-    )
+    report = _stability(m, b, dt, 0.0 if kind == "AC" else sigma, k_min, k_max, k)
     if not report.stable and not allow_unstable:
         raise UnstableSettings(
             f"{kind} with m = {m:g} kg, b = {b:g} N s/m, sigma = {sigma:g}, dt = {dt:g} s is "
@@ -325,6 +326,14 @@ def check_settings(
             "(pass allow_unstable / --allow-unstable to run it anyway)"
         )
     return report
+
+
+@functools.lru_cache(maxsize=64)
+def _stability(
+    m: float, b: float, dt: float, sigma: float, k_e_min: float, k_e_max: float, k: float
+) -> StabilityReport:
+    """check_stability, memoised: AAC and TD+AAC share a loop, and a check costs ~0.1 s."""
+    return check_stability(m=m, b=b, dt=dt, sigma=sigma, k_e_min=k_e_min, k_e_max=k_e_max, k=k)
 
 
 def prepare(
@@ -376,6 +385,7 @@ def prepare(
         dt=dt,
         sigma=0.0 if sigma is None else sigma,
         stiffness=stiffness,
+        k=k,
         allow_unstable=allow_unstable,
     )
     return controller, report
