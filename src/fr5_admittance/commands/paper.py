@@ -14,6 +14,7 @@ import json
 import math
 import os
 import sys
+import textwrap
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -610,10 +611,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "paper",
         help="reproduce the paper's simulation (Figs. 5, 7-9) and its table",
-        description=__doc__.splitlines()[0]
-        + " JSON keys: td[r0, reach_time_s, expected_reach_time_s, overshoot (fraction)], "
-        "runs and variants[surface, controller, peak_N, overshoot_N, steady_state_band_N, "
-        "rms_N (last window), settling_time_s (2 %%, null = never), ...], agreement.",
+        description=textwrap.fill(
+            "Reproduce the paper's simulation: Fig. 5 (TD), then AC, AAC and TD+AAC on "
+            "the plane, slope and sine surfaces (Figs. 7-9), plus the same runs at variants.dt "
+            "with the same K_I and with the same sigma. --json prints one object: td[r0, "
+            "reach_time_s, expected_reach_time_s, overshoot (fraction of the step)], runs and "
+            "variants[surface, controller, dt_s, sigma, peak_N, overshoot_N, steady_state_band_N, "
+            "rms_N (both over the final window), settling_time_s (2 percent band; null = never), "
+            "rise_time_s, diverged_at_s], agreement[variant: largest peak / band deviation]."
+        ),
+        epilog="settings (defaults from the shipped paper.toml; change with --set KEY=VALUE):\n"
+        + settings_schema().describe(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="folder for the PNGs")
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
