@@ -29,6 +29,7 @@ from ..analysis.paper_plots import plot_force_tracking, plot_td_responses
 from ..config import Config, Schema, Setting, scenario_path
 from ..control import TrackingDifferentiator
 from ..errors import ConfigError, InvalidParameter
+from ..sim import paper1d
 from ..sim.paper1d import (
     CONTROLLERS,
     SURFACES,
@@ -138,18 +139,40 @@ def settings_schema() -> Schema:
             Setting("td.r0", 500.0, unit="N/s^2", doc="TD speed factor", check=pos("N/s^2")),
             Setting("td.h0", 0.0, unit="s", doc="TD filter factor, 0 = dt", check=nonneg("s")),
             Setting("setpoint.force", 50.0, unit="N", doc="desired force", check=pos("N")),
-            Setting("env.stiffness", 6000.0, unit="N/m", doc="mean stiffness", check=pos("N/m")),
+            Setting(
+                "env.stiffness",
+                paper1d.DEFAULT_STIFFNESS,
+                unit="N/m",
+                doc="mean stiffness",
+                check=pos("N/m"),
+            ),
             Setting(
                 "env.stiffness_amplitude",
-                200.0,
+                paper1d.DEFAULT_STIFFNESS_AMPLITUDE,
                 unit="N/m",
                 doc="stiffness variation",
                 check=nonneg("N/m"),
             ),
-            Setting("env.stiffness_period", 8.0, unit="s", doc="its period", check=pos("s")),
-            Setting("env.slope_rate", 0.01, unit="m/s", doc="slope rise rate"),
-            Setting("env.sine_amplitude", 0.01, unit="m", doc="sine amplitude"),
-            Setting("env.sine_period", 2.0, unit="s", doc="sine period", check=pos("s")),
+            Setting(
+                "env.stiffness_period",
+                paper1d.DEFAULT_STIFFNESS_PERIOD,
+                unit="s",
+                doc="its period",
+                check=pos("s"),
+            ),
+            Setting(
+                "env.slope_rate", paper1d.DEFAULT_SLOPE_RATE, unit="m/s", doc="slope rise rate"
+            ),
+            Setting(
+                "env.sine_amplitude", paper1d.DEFAULT_SINE_AMPLITUDE, unit="m", doc="sine amplitude"
+            ),
+            Setting(
+                "env.sine_period",
+                paper1d.DEFAULT_SINE_PERIOD,
+                unit="s",
+                doc="sine period",
+                check=pos("s"),
+            ),
             Setting(
                 "variants.dt", 1e-3, unit="s", doc="period of the rate variants", check=pos("s")
             ),
