@@ -1,0 +1,209 @@
+"""The whole-arm polishing loop: path -> TD -> AC/AAC -> tool pose -> QP IK -> servo -> contact.
+
+One tick (period ``dt``), in the order the data flows (design.md, "One control tick"):
+
+1. kinematics of the ACTUAL joints (servo output) -> tool tip pose and velocity;
+2. contact spring on the real surface -> wrench on the tool -> F/T sensor -> pressing force;
+3. force controller (the TD shapes the setpoint inside TD+AAC) -> correction ``e`` along the
+   planned surface's outward normal; only the tool axis is force-controlled;
+4. commanded tool pose = next path pose shifted by ``e`` along the outward normal;
+5. QP differential IK from the COMMANDED joints -> joint velocity -> new joint command;
+6. anti-windup: the correction the IK actually realised is read back from the kinematics of
+   the new command; if a limit kept the IK from realising the commanded correction, the
+   controller is told (see :meth:`ForceController.realised`), so its integrator does not run
+   away while the arm is held back;
+7. the servo model turns the command into the actual joints of the next tick.
+
+IK runs on the commanded joints, as a real ServoJ stream does: the servo lag is part of the
+plant that the force loop sees, not an IK error.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from ..control.controller import ForceController
+from ..ik import DiffIK, FrameTask
+from ..planning import IN_CONTACT_PHASES
+from ..robot import RobotModel
+from ..world import SpringContact
+from .log import TickLog
+from .sensor import ForceTorqueSensor, pressing_force
+from .servo import JointServo
+
+__all__ = ["ArmLoop", "LOG_CHANNELS", "WINDUP_TOLERANCE"]
+
+#: A commanded correction that the IK realises to within this distance [m] is taken as
+#: realised; beyond it a limit is holding the arm back and the controller is told (step 6).
+WINDUP_TOLERANCE = 1e-4
+
+#: Per-tick channels of the log: name -> (shape per tick, unit).
+LOG_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
+    "t": ((), "s"),
+    "phase": ((), ""),
+    "force_desired": ((), "N"),
+    "force_setpoint": ((), "N"),
+    "force_measured": ((), "N"),
+    "force_tool": ((), "N"),
+    "force_normal": ((), "N"),
+    "force_world": ((3,), "N"),
+    "stiffness": ((), "N/m"),
+    "correction": ((), "m"),
+    "correction_realised": ((), "m"),
+    "p_tip": ((3,), "m"),
+    "p_tip_planned": ((3,), "m"),
+    "q": ((6,), "rad"),
+    "q_cmd": ((6,), "rad"),
+    "v_cmd": ((6,), "rad/s"),
+    "ik_us": ((), "us"),
+}
+
+
+@dataclass
+class ArmLoop:
+    """Everything one polishing run needs, built once (see ``sim.scenario.build``).
+
+    Attributes:
+        dt: control period [s].
+        robot: kinematics of the commanded joints (the IK's model).
+        path: the planned tool path (arrays per tick).
+        contact: the spring contact on the real surface.
+        controller: the force controller.
+        sensor: the F/T sensor model.
+        servo: the joint servo model.
+        ik: the differential IK (persistent QP).
+        frame_task: the IK's tool task whose target the loop moves.
+        force: the desired pressing force in the pressing phases [N].
+        q0: the joints at the start [rad].
+        tool_frame: the frame the tool task and the contact use.
+        sensor_frame: the frame the F/T sensor sits in.
+    """
+
+    dt: float
+    robot: RobotModel
+    path: object
+    contact: SpringContact
+    controller: ForceController
+    sensor: ForceTorqueSensor
+    servo: JointServo
+    ik: DiffIK
+    frame_task: FrameTask
+    force: float
+    q0: np.ndarray
+    tool_frame: str = "tool_tip"
+    sensor_frame: str = "ft_sensor"
+    log: TickLog = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.ticks = len(self.path.t)
+        self.log = TickLog(self.ticks, LOG_CHANNELS)
+        model = self.robot.model
+        self._actual = model.createData()  # FK of the actual joints, separate from the IK's
+        self._tool_id = self.robot.frame_id(self.tool_frame)
+        self._sensor_id = self.robot.frame_id(self.sensor_frame)
+        # the force loop presses with the set force in the in-contact phases, else with 0 N
+        pressing = np.isin(self.path.phase, [int(p) for p in IN_CONTACT_PHASES])
+        self._f_desired = np.where(pressing, self.force, 0.0)
+
+    def _actual_frames(self, q: np.ndarray) -> tuple[pin.SE3, pin.SE3]:
+        model, data = self.robot.model, self._actual
+        pin.forwardKinematics(model, data, q)
+        tool = pin.updateFramePlacement(model, data, self._tool_id)
+        sensor = pin.updateFramePlacement(model, data, self._sensor_id)
+        return tool, sensor
+
+    def run(
+        self,
+        progress: Callable[[int, int], None] | None = None,
+        on_tick: Callable[[int, dict], None] | None = None,
+    ) -> TickLog:
+        """Run every tick of the path; return the log (ticks run so far if interrupted).
+
+        Args:
+            progress: called as ``progress(tick, ticks)`` about every 1 % of the run.
+            on_tick: called as ``on_tick(tick, values)`` after each tick (live view).
+        """
+        path, dt, log = self.path, self.dt, self.log
+        arrays = log.arrays
+        controller, sensor, servo, ik, task = (
+            self.controller,
+            self.sensor,
+            self.servo,
+            self.ik,
+            self.frame_task,
+        )
+        contact = self.contact
+        controller.reset()
+        q_cmd = self.q0.copy()
+        servo.reset(q_cmd)
+        q = q_cmd.copy()
+        self.robot.update(q_cmd)
+        tool, _ = self._actual_frames(q)
+        p_prev = tool.translation.copy()
+        every = max(1, self.ticks // 100)
+        T_target = pin.SE3.Identity()
+        for k in range(self.ticks):
+            t = k * dt
+            # 1-2. actual tool, contact, sensor
+            tool, sensor_pose = self._actual_frames(q)
+            p_tip = tool.translation
+            v_tip = (p_tip - p_prev) / dt
+            p_prev = p_tip.copy()
+            state = contact.wrench(t, p_tip, v_tip)
+            f_world = state.force_world
+            torque = np.cross(p_tip - sensor_pose.translation, f_world)
+            reading = sensor.measure(np.concatenate((f_world, torque)), sensor_pose.rotation)
+            f_measured = pressing_force(reading)
+            # 3. force controller along the tool axis
+            f_desired = self._f_desired[k]
+            e = controller.step(f_desired, f_measured)
+            # 4. commanded tool pose for the next tick
+            j = min(k + 1, self.ticks - 1)
+            R_tool = path.R_world_tool[j]
+            n_out = -R_tool[:, 2]
+            T_target.rotation = R_tool
+            T_target.translation = path.p_world[j] + e * n_out
+            task.set_target(T_target)
+            # 5. IK from the commanded joints (kinematics updated at the end of last tick)
+            start = time.perf_counter()
+            result = ik.step()
+            ik_us = 1e6 * (time.perf_counter() - start)
+            q_cmd = q_cmd + result.dq
+            self.robot.update(q_cmd)
+            # 6. anti-windup on the realised correction
+            p_cmd = self.robot.data.oMf[self._tool_id].translation
+            e_realised = float(np.dot(p_cmd - path.p_world[j], n_out))
+            if abs(e_realised - e) > WINDUP_TOLERANCE:
+                controller.realised(e_realised)
+            # log (the state this tick acted on, and the command it sent)
+            arrays["t"][k] = t
+            arrays["phase"][k] = path.phase[k]
+            arrays["force_desired"][k] = f_desired
+            arrays["force_setpoint"][k] = controller.setpoint
+            arrays["force_measured"][k] = f_measured
+            arrays["force_tool"][k] = -float(np.dot(f_world, tool.rotation[:, 2]))
+            arrays["force_normal"][k] = state.normal_force
+            arrays["force_world"][k] = f_world
+            arrays["stiffness"][k] = state.stiffness
+            arrays["correction"][k] = e
+            arrays["correction_realised"][k] = e_realised
+            arrays["p_tip"][k] = p_tip
+            arrays["p_tip_planned"][k] = path.p_world[k]
+            arrays["q"][k] = q
+            arrays["q_cmd"][k] = q_cmd
+            arrays["v_cmd"][k] = result.v
+            arrays["ik_us"][k] = ik_us
+            log.count = k + 1
+            if on_tick is not None:
+                on_tick(k, arrays)
+            # 7. servo: the actual joints of the next tick
+            q = servo.step(q_cmd)
+            if progress is not None and k % every == 0:
+                progress(k, self.ticks)
+        return log

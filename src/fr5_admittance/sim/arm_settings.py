@@ -1,0 +1,252 @@
+"""The settings of a whole-arm polishing scenario (``fr5-admittance polish``).
+
+Every key a scenario TOML file or ``--set`` may use is declared here once, with its default,
+unit and check. Shipped scenarios live in ``fr5_admittance/scenarios/*.toml``; defaults are
+the paper's Section V.A values on the FR5 (see each setting's doc for the source).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .._checks import in_range, non_negative, positive
+from ..config import Schema, Setting
+from ..control import CONTROLLER_KINDS
+from ..control.td import R0_UNITS
+
+__all__ = ["POLISH_SCHEMA", "SURFACE_KINDS", "DEVIATIONS", "PATH_KINDS"]
+
+#: Nominal surface shapes a scenario can plan on.
+SURFACE_KINDS = ("plane", "cylinder")
+#: How the real part differs from the planned plane (the paper's 1-D cases, in space).
+DEVIATIONS = ("none", "slope", "sine")
+#: Path shapes.
+PATH_KINDS = ("line", "raster")
+
+
+def _count(key: str, value: Any, unit: str) -> Any:
+    return int(non_negative(key, value, unit))
+
+
+def _fraction(key: str, value: Any, unit: str) -> Any:
+    return in_range(key, value, 0.0, 1.0, unit, low_open=True)
+
+
+_positive, _non_negative = positive, non_negative
+
+
+def _s(key, default, unit="", doc="", check=None, kind="float", choices=()):
+    """Declare one setting; ``check(key, value, unit)`` is given the setting's unit."""
+    bound = None if check is None else (lambda k, v: check(k, v, unit))
+    return Setting(key, default, kind, unit, doc, bound, tuple(choices))
+
+
+POLISH_SCHEMA = Schema(
+    [
+        # --- loop ---------------------------------------------------------------------------
+        _s("sim.dt", 0.001, "s", "control period (1 ms; the FR5's ServoJ is 8 ms)", _positive),
+        _s(
+            "sim.steady_window",
+            5.0,
+            "s",
+            "final window of the polishing phase for the steady-state band and RMS",
+            _positive,
+        ),
+        _s("sim.seed", 0, "", "seed of the sensor noise", kind="int"),
+        # --- robot --------------------------------------------------------------------------
+        _s("robot.name", "fr5", "", "'fr5', a URDF path or an example-robot-data name", kind="str"),
+        _s(
+            "robot.tool_offset",
+            0.18,
+            "m",
+            "tool tip distance from the flange along its z",
+            _positive,
+        ),
+        _s("robot.tool_mass", 1.2, "kg", "mass of sensor, spindle and pad", _non_negative),
+        # --- force controller ---------------------------------------------------------------
+        _s(
+            "controller.kind",
+            "TD+AAC",
+            "",
+            "force controller",
+            kind="str",
+            choices=CONTROLLER_KINDS,
+        ),
+        _s("controller.m", 1.0, "kg", "virtual mass (paper V.A)", _positive),
+        _s("controller.b", 125.0, "N s/m", "virtual damping (paper V.A)", _positive),
+        _s("controller.k", 0.0, "N/m", "virtual stiffness (paper V.A: 0)", _non_negative),
+        _s("controller.sigma", 0.002, "", "AAC adaptation rate per tick (paper V.A)", _positive),
+        _s("controller.ki", 0.0, "1/s", "AAC integral gain sigma/dt; 0 = use sigma", _non_negative),
+        _s("td.r0", 500.0, "", "TD speed factor, in td.r0_unit", _positive),
+        _s("td.r0_unit", "N/s^2", "", "unit of td.r0", kind="str", choices=R0_UNITS),
+        _s("td.h0", 0.0, "s", "TD filter factor; 0 = the control period", _non_negative),
+        _s("setpoint.force", 50.0, "N", "desired pressing force (paper V.A: 50 N)", _positive),
+        # --- contact ------------------------------------------------------------------------
+        _s("env.stiffness", 6000.0, "N/m", "mean contact stiffness (paper V.A)", _positive),
+        _s(
+            "env.stiffness_amplitude",
+            200.0,
+            "N/m",
+            "its sinusoidal variation (paper V.A)",
+            _non_negative,
+        ),
+        _s(
+            "env.stiffness_period",
+            8.0,
+            "s",
+            "period of the variation (paper: sin(pi t/4))",
+            _positive,
+        ),
+        _s("env.damping", 0.0, "N s/m", "contact damping along the normal", _non_negative),
+        _s("env.friction", 0.0, "", "Coulomb friction coefficient", _non_negative),
+        _s(
+            "env.hard_spot_factor",
+            1.0,
+            "",
+            "stiffness factor inside the hard spot (1 = none)",
+            _positive,
+        ),
+        _s("env.hard_spot_radius", 0.02, "m", "radius of the hard spot", _positive),
+        _s(
+            "env.hard_spot_s",
+            0.1,
+            "m",
+            "distance of the hard spot along the first pass",
+            _non_negative,
+        ),
+        # --- workpiece ----------------------------------------------------------------------
+        _s("workpiece.x", 0.45, "m", "part origin in the robot base frame (first pass start)"),
+        _s("workpiece.y", -0.25, "m", "part origin y"),
+        _s("workpiece.z", 0.2, "m", "part origin z (the nominal surface height there)"),
+        _s(
+            "workpiece.yaw",
+            1.5707963267948966,
+            "rad",
+            "rotation of the part about world z; passes run along the part's x",
+        ),
+        _s(
+            "surface.kind",
+            "plane",
+            "",
+            "nominal surface the path is planned on",
+            kind="str",
+            choices=SURFACE_KINDS,
+        ),
+        _s(
+            "surface.radius",
+            0.3,
+            "m",
+            "radius of a cylinder surface (axis along part x)",
+            _positive,
+        ),
+        _s(
+            "surface.deviation",
+            "none",
+            "",
+            "how the real part differs from the planned "
+            "plane: the paper's slope or sine, laid out along the first pass",
+            kind="str",
+            choices=DEVIATIONS,
+        ),
+        _s(
+            "surface.slope_rate",
+            0.01,
+            "m/s",
+            "rise rate under the tool at the feed speed (paper 1-D slope)",
+        ),
+        _s("surface.sine_amplitude", 0.01, "m", "sine amplitude (paper 1-D sine)", _non_negative),
+        _s(
+            "surface.sine_period",
+            2.0,
+            "s",
+            "sine period under the tool at the feed speed",
+            _positive,
+        ),
+        _s(
+            "surface.offset",
+            0.0,
+            "m",
+            "registration error: real part higher (+) or lower (-) than planned, along its normal",
+        ),
+        _s(
+            "surface.tilt", 0.0, "rad", "registration error: tilt of the real part about its y axis"
+        ),
+        # --- path ---------------------------------------------------------------------------
+        _s(
+            "path.kind",
+            "line",
+            "",
+            "one straight pass or a zig-zag raster",
+            kind="str",
+            choices=PATH_KINDS,
+        ),
+        _s("path.length", 0.5, "m", "length of each pass", _positive),
+        _s("path.width", 0.1, "m", "raster patch width across the passes", _positive),
+        _s("path.stepover", 0.02, "m", "raster distance between passes", _positive),
+        _s("path.feed", 0.04, "m/s", "feed speed along the passes", _positive),
+        _s(
+            "path.approach_height",
+            0.0,
+            "m",
+            "approach from and retract to this height above the surface; 0 = start at rest "
+            "touching the part, no retract (the paper)",
+            _non_negative,
+        ),
+        _s(
+            "path.dwell",
+            0.0,
+            "s",
+            "time at the first point while the force builds up",
+            _non_negative,
+        ),
+        _s("path.lead_in", 0.0, "m", "lead-in length before the first pass", _non_negative),
+        _s("path.lead_out", 0.0, "m", "lead-out length after the last pass", _non_negative),
+        _s("path.max_accel", 0.5, "m/s^2", "feed acceleration limit", _positive),
+        # --- sensor and servo ---------------------------------------------------------------
+        _s("sensor.noise_std", 0.0, "N", "white noise on each force axis", _non_negative),
+        _s("sensor.bias", 0.0, "N", "constant bias on the force along the tool axis"),
+        _s("sensor.delay_ticks", 0, "ticks", "transport delay of the readings", _count, kind="int"),
+        _s("sensor.cutoff_hz", 0.0, "Hz", "first-order low-pass cut-off; 0 = none", _non_negative),
+        _s("servo.kind", "ideal", "", "joint servo model", kind="str", choices=("ideal", "lag")),
+        _s("servo.tau", 0.0, "s", "first-order lag time constant", _non_negative),
+        _s(
+            "servo.delay_ticks",
+            0,
+            "ticks",
+            "transport delay of the joint command",
+            _count,
+            kind="int",
+        ),
+        # --- IK -----------------------------------------------------------------------------
+        _s("ik.solver", "osqp", "", "QP backend (any installed qpsolvers backend)", kind="str"),
+        _s(
+            "ik.fallback",
+            "",
+            "",
+            "second backend tried when the first fails; '' = none",
+            kind="str",
+        ),
+        _s(
+            "ik.position_margin",
+            0.02,
+            "rad",
+            "keep joints this far inside their limits",
+            _non_negative,
+        ),
+        _s("ik.velocity_scale", 1.0, "", "fraction of the joint velocity limits usable", _fraction),
+        _s(
+            "ik.acceleration_limit",
+            0.0,
+            "rad/s^2",
+            "joint acceleration limit; 0 = none",
+            _non_negative,
+        ),
+        _s(
+            "ik.posture_cost",
+            1e-3,
+            "",
+            "weight of the posture task (keeps the elbow near home)",
+            _non_negative,
+        ),
+    ]
+)
