@@ -19,7 +19,7 @@ import qpsolvers
 import scipy.sparse as sparse
 
 from ..errors import InvalidParameter
-from .settings import SOLVER_SETTINGS
+from .settings import PROXQP_EPS, SOLVER_SETTINGS
 
 __all__ = [
     "Backend",
@@ -32,8 +32,6 @@ __all__ = [
     "make_backend",
 ]
 
-#: proxqp's absolute tolerance: exact enough to meet the violation check before clipping.
-PROXQP_EPS = 1e-9
 #: Methods of OSQP's extension solver object that the fast path calls.
 _OSQP_RAW_API = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
 #: daqp's "minus infinity" for one-sided rows (daqp treats |b| >= 1e30 as unbounded).
@@ -91,6 +89,7 @@ class OsqpBackend(Backend):
 
         self._osqp_module = osqp
         self.settings.setdefault("warm_starting", True)
+        self.settings.pop("raise_error", None)  # a solve() argument, not a setup() one
         rows, cols = np.triu_indices(nv)
         order = np.lexsort((rows, cols))  # CSC: column by column, rows ascending
         self._p_rows, self._p_cols = rows[order], cols[order]

@@ -16,7 +16,18 @@ VIOLATION_TOLERANCE = 1e-5
 #: solve and costs time for no gain at these tolerances.
 OSQP_EPS = 1e-7
 
+#: proxqp's absolute tolerance: its default (1e-5 through qpsolvers) lets rows be violated by
+#: ~1e-5; this one meets VIOLATION_TOLERANCE with room to spare.
+PROXQP_EPS = 1e-9
+
 #: Per-backend keyword settings handed to qpsolvers (and mirrored by the persistent backends).
 SOLVER_SETTINGS: dict[str, dict[str, object]] = {
-    "osqp": {"eps_abs": OSQP_EPS, "eps_rel": OSQP_EPS, "polishing": False, "verbose": False},
+    "osqp": {
+        "eps_abs": OSQP_EPS,
+        "eps_rel": OSQP_EPS,
+        "polishing": False,
+        "verbose": False,
+        "raise_error": False,  # failures are ours to report (NoSolutionFound)
+    },
+    "proxqp": {"eps_abs": PROXQP_EPS, "eps_rel": 0.0, "verbose": False},
 }

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import qpsolvers
+import scipy.sparse as sparse
 
 from ..errors import NoSolutionFound
 from ..robot import RobotModel
@@ -15,6 +16,16 @@ from .settings import DEFAULT_SOLVER, SOLVER_SETTINGS, VIOLATION_TOLERANCE
 from .tasks import Task
 
 __all__ = ["solve_ik"]
+
+
+def _for_backend(problem: qpsolvers.Problem, name: str) -> qpsolvers.Problem:
+    """Return ``problem`` with sparse matrices for backends that take only sparse ones."""
+    if name not in qpsolvers.sparse_solvers or name in qpsolvers.dense_solvers:
+        return problem
+    G = None if problem.G is None else sparse.csc_matrix(problem.G)
+    return qpsolvers.Problem(
+        sparse.csc_matrix(problem.P), problem.q, G, problem.h, lb=problem.lb, ub=problem.ub
+    )
 
 
 def solve_ik(
@@ -43,16 +54,18 @@ def solve_ik(
         solver: qpsolvers backend name (``"osqp"``, ``"proxqp"``, ``"daqp"``, ...).
         fallback: a second backend name tried when ``solver`` fails.
         tolerance: largest violation accepted before clipping [rad/s].
-        settings: keyword settings for the backends, over our defaults.
+        settings: keyword settings for ``solver`` over our defaults (the fallback runs with
+            our defaults only).
 
     Raises:
         NoSolutionFound: every backend tried failed; ``.problem`` holds the QP.
     """
     problem = build_ik(robot, tasks, limits, dt)
     reasons = []
-    for name in [solver] if fallback is None else [solver, fallback]:
-        kwargs = {**SOLVER_SETTINGS.get(name, {}), **settings}
-        solution = qpsolvers.solve_problem(problem, solver=name, **kwargs)
+    attempts = [(solver, settings)] + ([] if fallback is None else [(fallback, {})])
+    for name, overrides in attempts:
+        kwargs = {**SOLVER_SETTINGS.get(name, {}), **overrides}
+        solution = qpsolvers.solve_problem(_for_backend(problem, name), solver=name, **kwargs)
         if not solution.found or solution.x is None:
             reasons.append(f"{name}: no solution found")
             continue
