@@ -1,5 +1,8 @@
-"""A dependency-free progress bar on stderr: redrawn in place on a terminal, in steps of
-10 % elsewhere (CI logs), so long runs always show that they are alive."""
+"""A dependency-free progress bar on stderr.
+
+Redrawn in place on a terminal, printed in steps of 10 % elsewhere (CI logs), so long runs
+always show that they are alive.
+"""
 
 from __future__ import annotations
 

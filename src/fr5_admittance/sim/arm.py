@@ -20,7 +20,6 @@ plant that the force loop sees, not an IK error.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
