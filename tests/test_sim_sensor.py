@@ -40,6 +40,18 @@ def test_bias_and_drift():
     assert sensor.measure(np.zeros(6), I3)[2] == pytest.approx(2.0 + 2.0 + 0.5 * 1.001)
 
 
+def test_drift_set_later_starts_from_then_without_a_jump():
+    sensor = ForceTorqueSensor(DT)
+    for _ in range(500):
+        sensor.measure(np.zeros(6), I3)
+    sensor.bias_drift_rate = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+    readings = [sensor.measure(np.zeros(6), I3)[2] for _ in range(1001)]
+    assert readings[0] == 0.0
+    assert readings[1000] == pytest.approx(1.0)
+    sensor.bias_drift_rate = 0.0
+    assert sensor.measure(np.zeros(6), I3)[2] == pytest.approx(1.001)
+
+
 @pytest.mark.parametrize("delay", [0, 1, 7])
 def test_delay_is_exactly_the_tick_count(delay):
     sensor = ForceTorqueSensor(DT, delay_ticks=delay)

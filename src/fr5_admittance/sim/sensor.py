@@ -77,7 +77,7 @@ class ForceTorqueSensor:
             + [non_negative("noise_std_torque", noise_std_torque, "N m")] * 3
         )
         self.bias = _six("bias", bias)
-        self.bias_drift_rate = _six("bias_drift_rate", bias_drift_rate)
+        self.bias_drift_rate = bias_drift_rate
         delay = non_negative("delay_ticks", delay_ticks, "ticks")
         if delay != int(delay):
             raise InvalidParameter("delay_ticks", delay_ticks, "a whole number of ticks >= 0")
@@ -95,6 +95,25 @@ class ForceTorqueSensor:
         self.reset()
 
     @property
+    def bias_drift_rate(self) -> np.ndarray:
+        """Drift (6,) [N/s, N m/s] of the bias since it was set (settable: a fault injection).
+
+        Setting it folds the drift so far into :attr:`bias`, so the reading does not jump.
+        """
+        return self._bias_drift_rate.copy()
+
+    @bias_drift_rate.setter
+    def bias_drift_rate(self, rate: object) -> None:
+        rate = _six("bias_drift_rate", rate)
+        if getattr(self, "_drifting", False):
+            self.bias = (
+                self.bias + (self.tick - self._drift_start) * self.dt * self._bias_drift_rate
+            )
+        self._bias_drift_rate = rate
+        self._drift_start = getattr(self, "tick", 0)
+        self._drifting = bool(np.any(rate))
+
+    @property
     def time_constant(self) -> float | None:
         """Time constant [s] of the low-pass, ``1 / (2 pi cutoff_hz)``, or ``None``."""
         return None if self.cutoff_hz is None else 1.0 / (2.0 * math.pi * self.cutoff_hz)
@@ -103,7 +122,9 @@ class ForceTorqueSensor:
         """Restart at tick 0 with the delay line and filter holding ``wrench_sensor`` (6,)."""
         start = np.zeros(6) if wrench_sensor is None else _six("wrench_sensor", wrench_sensor)
         self.tick = 0
+        self._drift_start = 0
         self._line = np.tile(start, (self.delay_ticks + 1, 1))
+        self._rows = self._line.reshape(-1, 2, 3)  # the same memory, one (2, 3) block per tick
         self._head = 0
         self._filtered = start.copy()
         self._noise = np.zeros((0, 6))
@@ -129,20 +150,24 @@ class ForceTorqueSensor:
                 sensor origin.
             R_world_sensor: orientation (3, 3) of the sensor frame in the world.
         """
-        # [R^T f, R^T m] as one product: rows of (2, 3) @ R are (R^T f)^T and (R^T m)^T
-        rotated = (np.reshape(wrench_world, (2, 3)) @ R_world_sensor).ravel()
         line = self._line
-        line[self._head] = rotated
-        self._head = (self._head + 1) % line.shape[0]
-        delayed = line[self._head]  # the oldest entry: written delay_ticks ticks ago
-        raw = delayed + self.bias
-        if self.tick and np.any(self.bias_drift_rate):
-            raw = raw + (self.tick * self.dt) * self.bias_drift_rate
+        head = self._head
+        # [R^T f, R^T m] as one product: rows of (2, 3) @ R are (R^T f)^T and (R^T m)^T
+        np.matmul(np.reshape(wrench_world, (2, 3)), R_world_sensor, out=self._rows[head])
+        head = self._head = (head + 1) % line.shape[0]
+        raw = line[head] + self.bias  # line[head]: the oldest entry, delay_ticks ticks ago
+        if self._drifting:
+            raw += ((self.tick - self._drift_start) * self.dt) * self._bias_drift_rate
         if self._noisy:
-            raw = raw + self._next_noise()
-        self._filtered += self._alpha * (raw - self._filtered)
+            raw += self._next_noise()
+        if self._alpha < 1.0:
+            filtered = self._filtered
+            filtered += self._alpha * (raw - filtered)
+            raw = filtered.copy()
+        else:
+            self._filtered = raw
+            raw = raw.copy()
         self.tick += 1
-        reading = self._filtered.copy()
         if self.corrupt is not None:
-            reading = np.asarray(self.corrupt(self.tick - 1, reading), dtype=float)
-        return reading
+            raw = np.asarray(self.corrupt(self.tick - 1, raw), dtype=float)
+        return raw

@@ -88,14 +88,17 @@ class SpringContact:
             return ContactState(np.zeros(3), 0.0, 0.0, n_world, False, 0.0)
         depth = -distance
         k = self.stiffness(t, p_tip_world)
-        v_normal = float(n_world @ v_tip_world)
+        # scalar float arithmetic: cheaper than numpy on 3-vectors in the per-tick path
+        nx, ny, nz = n_world.tolist()
+        vx, vy, vz = v_tip_world.tolist()
+        v_normal = nx * vx + ny * vy + nz * vz
         normal_force = k * depth - self.damping * v_normal
         if normal_force <= 0.0:
             return ContactState(np.zeros(3), 0.0, depth, n_world, True, k)
-        force_world = normal_force * n_world
+        fx, fy, fz = normal_force * nx, normal_force * ny, normal_force * nz
         if self.friction > 0.0:
-            v_tangent = v_tip_world - v_normal * n_world
-            speed_sq = float(v_tangent @ v_tangent)
+            tx, ty, tz = vx - v_normal * nx, vy - v_normal * ny, vz - v_normal * nz
+            speed_sq = tx * tx + ty * ty + tz * tz
             scale = self.friction * normal_force / math.sqrt(speed_sq + self._slip_speed_sq)
-            force_world = force_world - scale * v_tangent
-        return ContactState(force_world, normal_force, depth, n_world, True, k)
+            fx, fy, fz = fx - scale * tx, fy - scale * ty, fz - scale * tz
+        return ContactState(np.array((fx, fy, fz)), normal_force, depth, n_world, True, k)
