@@ -101,21 +101,32 @@ class DiffIK:
 
     def _assemble(self) -> None:
         robot, dt = self.robot, self.dt
-        H, c = self._H, self._c
         first = self.tasks[0].objective(robot, dt)
-        H[:] = first.H
-        c[:] = first.c
-        for task in self.tasks[1:]:
-            term = task.objective(robot, dt)
-            H += term.H
-            c += term.c
+        if len(self.tasks) == 1:  # use the task's fresh arrays as they are
+            self._H, self._c = first.H, first.c
+        else:
+            H, c = self._H, self._c
+            np.copyto(H, first.H)
+            np.copyto(c, first.c)
+            for task in self.tasks[1:]:
+                term = task.objective(robot, dt)
+                H += term.H
+                c += term.c
         lower, upper = self._lower, self._upper
-        lower.fill(-UNBOUNDED_VELOCITY)
-        upper.fill(UNBOUNDED_VELOCITY)
+        fresh = True
         for limit in self._box_limits:
             box = limit.bounds(robot, dt)
-            if box is not None:
+            if box is None:
+                continue
+            if fresh:  # the first box, made finite, starts the intersection
+                np.maximum(box.lower, -UNBOUNDED_VELOCITY, out=lower)
+                np.minimum(box.upper, UNBOUNDED_VELOCITY, out=upper)
+                fresh = False
+            else:
                 intersect(lower, upper, box)
+        if fresh:
+            lower.fill(-UNBOUNDED_VELOCITY)
+            upper.fill(UNBOUNDED_VELOCITY)
         row = 0
         for limit in self._row_limits:
             rows = limit.constraint_rows
@@ -151,12 +162,16 @@ class DiffIK:
             if result.x is None:
                 reasons.append(f"{backend.name}: {result.status}")
                 continue
-            worst = violation(result.x, lower, upper, self._G, self._h)
-            if worst > self.tolerance:
+            x = result.x
+            v = np.maximum(x, lower)  # clip: limits hold exactly from here on
+            np.minimum(v, upper, out=v)
+            gap = x - v
+            worst = float(np.abs(gap, out=gap).max())  # the box violation; NaN stays NaN
+            if self._G.shape[0]:
+                worst = max(worst, violation(x, lower, upper, self._G, self._h))
+            if not worst <= self.tolerance:  # also true for NaN
                 reasons.append(f"{backend.name}: violates a limit by {worst:.3g} rad/s")
                 continue
-            v = np.maximum(result.x, lower)  # clip: limits hold exactly from here on
-            np.minimum(v, upper, out=v)
             for limit in self.limits:
                 limit.record(v)
             return IKResult(v, v * self.dt, result.status, backend.name, result.iterations, worst)

@@ -16,7 +16,7 @@ import pinocchio as pin
 from ..._checks import finite_array, non_negative
 from ...robot import RobotModel
 from ..types import Objective
-from .task import DEFAULT_GAIN, TargetNotSet, Task, cost_vector, weighted_least_squares
+from .task import DEFAULT_GAIN, TargetNotSet, Task, cost_vector
 
 __all__ = ["FrameTask"]
 
@@ -59,6 +59,7 @@ class FrameTask(Task):
                 cost_vector("orientation_cost", orientation_cost, 3),
             ]
         )
+        self._weight_column = self.weight[:, None].copy()
         self.lm_damping = non_negative("lm_damping", lm_damping)
         self.damping = non_negative("damping", damping)
         self.T_world_target: pin.SE3 | None = None
@@ -96,19 +97,31 @@ class FrameTask(Task):
         return pin.Jlog6(T_target_frame) @ robot.frame_jacobian(self.frame, pin.LOCAL)
 
     def objective(self, robot: RobotModel, dt: float) -> Objective:
-        """Return the least-squares objective of ``J v = -gain e / dt (+ feed-forward)``."""
+        """Return the least-squares objective of ``J v = -gain e / dt (+ feed-forward)``.
+
+        With ``W = diag(weight)``: ``H = (W J)^T (W J) + mu I`` and
+        ``c = -(W J)^T W r`` where ``r = -gain e / dt (+ feed-forward)``.
+        """
+        if self.T_world_target is None:
+            raise TargetNotSet(f"FrameTask({self.frame!r}): call set_target() first")
         fid = robot.frame_id(self.frame)
-        T_target_frame = self._T_target_frame(robot)
+        T_target_frame = self.T_world_target.actInv(robot.data.oMf[fid])
         e = pin.log6(T_target_frame).vector
         Jlog = pin.Jlog6(T_target_frame)
-        J = Jlog @ pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL)
-        r = (-self.gain / dt) * e
+        WJ = (self._weight_column * Jlog) @ pin.getFrameJacobian(
+            robot.model, robot.data, fid, pin.LOCAL
+        )
+        WJt = WJ.T
+        we = self.weight * e
+        H = WJt @ WJ
+        H.flat[:: H.shape[0] + 1] += self.damping + self.lm_damping * we.dot(we)  # mu I
+        # r = -gain e / dt, so -W r = (gain / dt) W e: one product fewer per tick.
+        c = WJt @ ((self.gain / dt) * we)
         if self.twist_target is not None:
             # The target moving with body twist nu_t changes e by -Jlog6 Ad(T_frame_target) nu_t.
-            r += Jlog @ (T_target_frame.inverse().action @ self.twist_target)
-        we = self.weight * e
-        mu = self.damping + self.lm_damping * float(we @ we)
-        return weighted_least_squares(J, r, self.weight, mu)
+            feed_forward = Jlog @ (T_target_frame.inverse().action @ self.twist_target)
+            c -= WJt @ (self.weight * feed_forward)
+        return Objective(H, c)
 
     def __repr__(self) -> str:
         return (

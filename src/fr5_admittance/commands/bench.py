@@ -1,0 +1,87 @@
+"""``fr5-admittance bench {ik,...}``: per-step timings against peers.
+
+Each benchmark is one entry in :data:`BENCHMARKS`: a function adding its arguments and a
+function running it and returning its JSON-ready rows. ``--json`` prints
+``{"<name>": rows}``; otherwise a table. Adding ``loop`` means adding one entry.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+__all__ = ["BENCHMARKS", "register"]
+
+
+class Benchmark(NamedTuple):
+    """One ``bench`` sub-command: its help, its arguments, its run and its table."""
+
+    help: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], list[dict[str, Any]]]
+    table: Callable[[list[dict[str, Any]]], str]
+
+
+def _ik_arguments(parser: argparse.ArgumentParser) -> None:
+    from ..ik.benchmark import DEFAULT_TICKS
+
+    parser.add_argument(
+        "--ticks", type=int, default=DEFAULT_TICKS, help="timed IK steps per solver"
+    )
+    parser.add_argument(
+        "--solver",
+        dest="solvers",
+        action="append",
+        help="backend to time (repeatable; default: every installed one)",
+    )
+
+
+def _ik_run(args: argparse.Namespace) -> list[dict[str, Any]]:
+    from ..ik.benchmark import PINK_INSTALL_HINT, _pink_available, run_ik_benchmark
+
+    if not _pink_available():
+        print(PINK_INSTALL_HINT + "; timing ours only", file=sys.stderr)
+    return run_ik_benchmark(ticks=args.ticks, solvers=args.solvers)
+
+
+def _ik_table(rows: list[dict[str, Any]]) -> str:
+    from ..ik.benchmark import format_table
+
+    return format_table(rows)
+
+
+BENCHMARKS: dict[str, Benchmark] = {
+    "ik": Benchmark(
+        "one IK step on the FR5 (6-D tool task, joint limits) per solver, next to pink",
+        _ik_arguments,
+        _ik_run,
+        _ik_table,
+    ),
+}
+
+
+def _run(args: argparse.Namespace) -> int:
+    benchmark = BENCHMARKS[args.benchmark]
+    rows = benchmark.run(args)
+    if args.json:
+        print(json.dumps({args.benchmark: rows}, indent=2))
+    else:
+        print(benchmark.table(rows))
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``bench`` sub-command and one sub-sub-command per benchmark."""
+    parser = subparsers.add_parser("bench", help="per-step timings against peers")
+    benches = parser.add_subparsers(
+        dest="benchmark", metavar="BENCHMARK", parser_class=type(parser)
+    )
+    benches.required = True
+    for name, benchmark in BENCHMARKS.items():
+        sub = benches.add_parser(name, help=benchmark.help, description=benchmark.help)
+        sub.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+        benchmark.add_arguments(sub)
+        sub.set_defaults(func=_run)
