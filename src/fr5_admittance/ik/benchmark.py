@@ -4,8 +4,9 @@ The scenario: a 6-D :class:`FrameTask` on ``tool_tip`` tracks a target circling 
 pose (radius :data:`CIRCLE_RADIUS`, period :data:`CIRCLE_PERIOD`) under joint position and
 velocity limits, at the FR5's 8 ms period. Ours (:class:`DiffIK`, persistent backend) and
 pink (``pink.solve_ik`` on a ``pink.Configuration`` over the same Pinocchio model and data)
-run the closed loop ``q += v dt`` in lock step, tick by tick, so load on the machine hits
-both alike. A timed step includes the kinematics update (FK + Jacobians) and the solve.
+each run the closed loop ``q += v dt`` on the same target sequence, alternating in blocks of
+:data:`BLOCK_TICKS` ticks so that load on the machine hits both alike. A timed step includes
+the kinematics update (FK + Jacobians) and the solve.
 Both get the same backend settings (ours from :data:`SOLVER_SETTINGS`).
 """
 
@@ -35,6 +36,9 @@ BENCHMARK_SOLVERS = ("osqp", "proxqp", "daqp", "quadprog")
 PINK_INSTALL_HINT = "pink is not installed: `pip install -e .[peers]` adds it"
 DEFAULT_TICKS = 2000
 WARMUP_TICKS = 50
+#: Ours and pink alternate in blocks of this many ticks: each runs with warm caches, as a
+#: control loop would, while slow changes in machine load hit both alike.
+BLOCK_TICKS = 100
 DT = 0.008  # FR5 ServoJ period [s]
 CIRCLE_RADIUS = 0.05  # [m]
 CIRCLE_PERIOD = 2.0  # [s]
@@ -141,15 +145,20 @@ def _time_solver(robot: RobotModel, solver: str, ticks: int, with_pink: bool) ->
     ours: list[float] = []
     theirs: list[float] = []
     clock = time.perf_counter
-    for tick in range(WARMUP_TICKS + ticks):
-        T_target = _target(T_home, tick * DT)
-        task.set_target(T_target)
-        start = clock()
-        robot.update(q_ours)
-        v = ik.step().v
-        ours.append(clock() - start)
-        q_ours = q_ours + v * DT
-        if peer is not None:
+    total = WARMUP_TICKS + ticks
+    for block_start in range(0, total, BLOCK_TICKS):
+        block = range(block_start, min(block_start + BLOCK_TICKS, total))
+        for tick in block:
+            task.set_target(_target(T_home, tick * DT))
+            start = clock()
+            robot.update(q_ours)
+            v = ik.step().v
+            ours.append(clock() - start)
+            q_ours = q_ours + v * DT
+        if peer is None:
+            continue
+        for tick in block:
+            T_target = _target(T_home, tick * DT)
             start = clock()
             v_pink = peer.step(q_pink, T_target)
             theirs.append(clock() - start)
