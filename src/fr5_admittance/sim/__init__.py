@@ -1,5 +1,6 @@
 """Simulation: the paper's 1-D loop, the whole-arm loop, and the sensor and servo models."""
 
+from . import paper1d
 from .arm import LOG_CHANNELS, WINDUP_TOLERANCE, ArmLoop
 from .arm_settings import POLISH_SCHEMA
 from .log import TickLog, load_log
@@ -17,6 +18,7 @@ __all__ = [
     "TickLog",
     "build",
     "load_log",
+    "paper1d",
     "pressing_force",
     "summarise",
 ]

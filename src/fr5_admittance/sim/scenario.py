@@ -27,7 +27,14 @@ from .arm import ArmLoop
 from .sensor import ForceTorqueSensor
 from .servo import JointServo
 
-__all__ = ["build", "initial_configuration", "summarise", "workpiece_from"]
+__all__ = [
+    "build",
+    "check_scenario_stability",
+    "controller_from",
+    "initial_configuration",
+    "summarise",
+    "workpiece_from",
+]
 
 #: The tool's spin about its own axis is left free for a round pad (orientation costs about
 #: the tool's x, y, z).
@@ -105,7 +112,8 @@ def _path(config: Config, workpiece: Workpiece):
     )
 
 
-def _controller(config: Config):
+def controller_from(config: Config):
+    """Return a fresh force controller for the settings' ``controller.*`` and ``td.*``."""
     ki = config["controller.ki"] or None
     dt = config["sim.dt"]
     return make_controller(
@@ -232,7 +240,7 @@ def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
         robot=robot,
         path=path,
         contact=contact,
-        controller=_controller(config),
+        controller=controller_from(config),
         sensor=sensor,
         servo=servo,
         ik=ik,
