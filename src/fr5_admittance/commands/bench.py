@@ -53,12 +53,42 @@ def _ik_table(rows: list[dict[str, Any]]) -> str:
     return format_table(rows)
 
 
+def _loop_arguments(parser: argparse.ArgumentParser) -> None:
+    from ..sim.benchmark import DEFAULT_TICKS
+
+    parser.add_argument("--ticks", type=int, default=DEFAULT_TICKS, help="timed ticks per solver")
+    parser.add_argument(
+        "--solver",
+        dest="solvers",
+        action="append",
+        help="backend to time (repeatable; default: every installed one)",
+    )
+
+
+def _loop_run(args: argparse.Namespace) -> list[dict[str, Any]]:
+    from ..sim.benchmark import run_loop_benchmark
+
+    return run_loop_benchmark(ticks=args.ticks, solvers=args.solvers)
+
+
+def _loop_table(rows: list[dict[str, Any]]) -> str:
+    from ..sim.benchmark import format_table
+
+    return format_table(rows)
+
+
 BENCHMARKS: dict[str, Benchmark] = {
     "ik": Benchmark(
         "one IK step on the FR5 (6-D tool task, joint limits) per solver, next to pink",
         _ik_arguments,
         _ik_run,
         _ik_table,
+    ),
+    "loop": Benchmark(
+        "one whole polishing-loop tick on the FR5 per solver",
+        _loop_arguments,
+        _loop_run,
+        _loop_table,
     ),
 }
 
