@@ -5,7 +5,7 @@ The decision variable is the joint velocity ``v`` [rad/s] over one control perio
 by backend name, and :class:`DiffIK` is the persistent fast path for control loops.
 """
 
-from .limits import AccelerationLimit, ConfigurationLimit, Limit, VelocityLimit
+from .limits import AccelerationLimit, CartesianSpeedLimit, ConfigurationLimit, Limit, VelocityLimit
 from .problem import UNBOUNDED_VELOCITY, build_ik, velocity_bounds
 from .settings import DEFAULT_SOLVER, VIOLATION_TOLERANCE
 from .solve_ik import solve_ik
@@ -19,6 +19,7 @@ __all__ = [
     "VIOLATION_TOLERANCE",
     "AccelerationLimit",
     "Bounds",
+    "CartesianSpeedLimit",
     "ConfigurationLimit",
     "Constraint",
     "DampingTask",

@@ -16,6 +16,13 @@ One tick (period ``dt``), in the order the data flows (design.md, "One control t
 
 IK runs on the commanded joints, as a real ServoJ stream does: the servo lag is part of the
 plant that the force loop sees, not an IK error.
+
+A :class:`~fr5_admittance.sim.safety.Supervisor`, when given, checks each tick: bad sensor
+readings are replaced by the last good one (step 2), the force limit and the workspace box
+are checked, the correction is clamped (step 3; the clamp is fed back like a limit in step 6)
+and the IK's tracking is checked (step 5). When it trips, the loop retracts the tool along the
+normal (force limit, sensor fault) or stops (workspace, unreachable, solver failure) and the
+run ends with its status in ``log.meta``. While nothing trips it changes no number.
 """
 
 from __future__ import annotations
@@ -28,11 +35,13 @@ import numpy as np
 import pinocchio as pin
 
 from ..control.controller import ForceController
+from ..errors import NoSolutionFound
 from ..ik import DiffIK, FrameTask
-from ..planning import IN_CONTACT_PHASES
+from ..planning import IN_CONTACT_PHASES, Phase
 from ..robot import RobotModel
 from ..world import SpringContact
 from .log import TickLog
+from .safety import RETRACT_STATUSES, Supervisor
 from .sensor import ForceTorqueSensor, pressing_force
 from .servo import JointServo
 
@@ -49,6 +58,7 @@ LOG_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
     "force_desired": ((), "N"),
     "force_setpoint": ((), "N"),
     "force_measured": ((), "N"),
+    "force_raw": ((), "N"),
     "force_tool": ((), "N"),
     "force_normal": ((), "N"),
     "force_world": ((3,), "N"),
@@ -61,7 +71,14 @@ LOG_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
     "q_cmd": ((6,), "rad"),
     "v_cmd": ((6,), "rad/s"),
     "ik_us": ((), "us"),
+    "safety": ((), ""),
 }
+
+#: Bits of the ``safety`` channel: what the supervisor did at a tick.
+SAFETY_HELD_READING = 1  # a bad sensor reading was replaced by the last good one
+SAFETY_CLAMPED = 2  # the correction was clamped (limit or re-approach speed)
+SAFETY_REAPPROACH = 4  # contact lost: re-approaching at the limited speed
+SAFETY_RETRACT = 8  # retracting after an abort
 
 
 @dataclass
@@ -82,6 +99,7 @@ class ArmLoop:
         q0: the joints at the start [rad].
         tool_frame: the frame the tool task and the contact use.
         sensor_frame: the frame the F/T sensor sits in.
+        supervisor: the safety supervisor; ``None`` runs without one.
     """
 
     dt: float
@@ -97,6 +115,7 @@ class ArmLoop:
     q0: np.ndarray
     tool_frame: str = "tool_tip"
     sensor_frame: str = "ft_sensor"
+    supervisor: Supervisor | None = None
     log: TickLog = field(init=False)
 
     def __post_init__(self) -> None:
@@ -137,8 +156,10 @@ class ArmLoop:
             self.ik,
             self.frame_task,
         )
-        contact = self.contact
+        contact, sup = self.contact, self.supervisor
         controller.reset()
+        if sup is not None:
+            sup.reset()
         q_cmd = self.q0.copy()
         servo.reset(q_cmd)
         q = q_cmd.copy()
@@ -147,8 +168,14 @@ class ArmLoop:
         p_prev = tool.translation.copy()
         every = max(1, self.ticks // 100)
         T_target = pin.SE3.Identity()
+        e_prev = 0.0
+        retract = None  # (path index, correction, normal) held while retracting
+        lift = 0.0
+        retract_step = 0.0 if sup is None else sup.settings.retract_speed * dt
+        log.meta.update(status="completed")
         for k in range(self.ticks):
             t = k * dt
+            flags = 0
             # 1-2. actual tool, contact, sensor
             tool, sensor_pose = self._actual_frames(q)
             p_tip = tool.translation
@@ -158,34 +185,73 @@ class ArmLoop:
             f_world = state.force_world
             torque = np.cross(p_tip - sensor_pose.translation, f_world)
             reading = sensor.measure(np.concatenate((f_world, torque)), sensor_pose.rotation)
-            f_measured = pressing_force(reading)
-            # 3. force controller along the tool axis
+            f_raw = f_measured = pressing_force(reading)
             f_desired = self._f_desired[k]
-            e = controller.step(f_desired, f_measured)
-            # 4. commanded tool pose for the next tick
-            j = min(k + 1, self.ticks - 1)
-            R_tool = path.R_world_tool[j]
-            n_out = -R_tool[:, 2]
+            if sup is not None:
+                f_measured = sup.reading(k, reading, f_raw)
+                if f_measured is not f_raw:
+                    flags |= SAFETY_HELD_READING
+                if retract is None:
+                    sup.force(k, f_measured)
+                    sup.workspace(k, p_tip)
+                    if sup.status in RETRACT_STATUSES:
+                        j = min(k + 1, self.ticks - 1)
+                        retract = (j, e_prev, -path.R_world_tool[j][:, 2])
+            if retract is None:
+                # 3. force controller along the tool axis
+                e = controller.step(f_desired, f_measured)
+                if sup is not None:
+                    sup.contact(f_measured, f_desired > 0.0, controller.setpoint)
+                    if sup.reapproach:
+                        flags |= SAFETY_REAPPROACH
+                    e_safe = sup.correction(e, e_prev)
+                    if e_safe != e:
+                        flags |= SAFETY_CLAMPED
+                        e = e_safe
+                # 4. commanded tool pose for the next tick
+                j = min(k + 1, self.ticks - 1)
+                R_tool = path.R_world_tool[j]
+                n_out = -R_tool[:, 2]
+                phase = path.phase[k]
+            else:  # retracting along the held normal after an abort
+                flags |= SAFETY_RETRACT
+                j, e_hold, n_out = retract
+                R_tool = path.R_world_tool[j]
+                lift = min(lift + retract_step, sup.settings.retract_distance)
+                e = e_hold + lift
+                f_desired = 0.0
+                phase = int(Phase.RETRACT)
             T_target.rotation = R_tool
             T_target.translation = path.p_world[j] + e * n_out
             task.set_target(T_target)
             # 5. IK from the commanded joints (kinematics updated at the end of last tick)
             start = time.perf_counter()
-            result = ik.step()
+            try:
+                result = ik.step()
+            except NoSolutionFound as error:
+                if sup is None:
+                    raise
+                sup.trip("solver_failure", k, str(error))
+                result = None  # safe stop: hold the last command
             ik_us = 1e6 * (time.perf_counter() - start)
-            q_cmd = q_cmd + result.dq
-            self.robot.update(q_cmd)
+            if result is not None:
+                q_cmd = q_cmd + result.dq
+                self.robot.update(q_cmd)
             # 6. anti-windup on the realised correction
             p_cmd = self.robot.data.oMf[self._tool_id].translation
             e_realised = float(np.dot(p_cmd - path.p_world[j], n_out))
-            if abs(e_realised - e) > WINDUP_TOLERANCE:
+            if retract is None and abs(e_realised - e) > WINDUP_TOLERANCE:
                 controller.realised(e_realised)
+            e_prev = e_realised if retract is None else e_prev
+            if sup is not None and retract is None and result is not None:
+                sup.tracking(k, float(np.linalg.norm(p_cmd - T_target.translation)))
             # log (the state this tick acted on, and the command it sent)
             arrays["t"][k] = t
-            arrays["phase"][k] = path.phase[k]
+            arrays["phase"][k] = phase
             arrays["force_desired"][k] = f_desired
             arrays["force_setpoint"][k] = controller.setpoint
             arrays["force_measured"][k] = f_measured
+            arrays["force_raw"][k] = f_raw
             arrays["force_tool"][k] = -float(np.dot(f_world, tool.rotation[:, 2]))
             arrays["force_normal"][k] = state.normal_force
             arrays["force_world"][k] = f_world
@@ -196,13 +262,25 @@ class ArmLoop:
             arrays["p_tip_planned"][k] = path.p_world[k]
             arrays["q"][k] = q
             arrays["q_cmd"][k] = q_cmd
-            arrays["v_cmd"][k] = result.v
+            arrays["v_cmd"][k] = 0.0 if result is None else result.v
             arrays["ik_us"][k] = ik_us
+            arrays["safety"][k] = flags
             log.count = k + 1
+            if sup is not None and sup.tripped:
+                log.meta.update(
+                    status=sup.status,
+                    status_tick=sup.tick,
+                    status_time_s=sup.tick * dt,
+                    reason=sup.reason,
+                )
             if on_tick is not None:
                 on_tick(k, arrays)
             # 7. servo: the actual joints of the next tick
             q = servo.step(q_cmd)
             if progress is not None and k % every == 0:
                 progress(k, self.ticks)
+            if sup is not None and sup.tripped:
+                done = retract is None or lift >= sup.settings.retract_distance
+                if done or result is None:
+                    break
         return log

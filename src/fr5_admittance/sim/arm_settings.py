@@ -7,14 +7,16 @@ the paper's Section V.A values on the FR5 (see each setting's doc for the source
 
 from __future__ import annotations
 
+from dataclasses import fields
 from typing import Any
 
 from .._checks import in_range, non_negative, positive
 from ..config import Schema, Setting
 from ..control import CONTROLLER_KINDS
 from ..control.td import R0_UNITS
+from . import safety as _safety
 
-__all__ = ["POLISH_SCHEMA", "SURFACE_KINDS", "DEVIATIONS", "PATH_KINDS"]
+__all__ = ["POLISH_SCHEMA", "SURFACE_KINDS", "DEVIATIONS", "PATH_KINDS", "safety_settings"]
 
 #: Nominal surface shapes a scenario can plan on.
 SURFACE_KINDS = ("plane", "cylinder")
@@ -221,9 +223,10 @@ POLISH_SCHEMA = Schema(
         _s("ik.solver", "osqp", "", "QP backend (any installed qpsolvers backend)", kind="str"),
         _s(
             "ik.fallback",
+            "auto",
             "",
-            "",
-            "second backend tried when the first fails; '' = none",
+            "second backend tried when the first fails; 'auto' = the first installed of daqp, "
+            "proxqp, quadprog, osqp other than ik.solver; '' = none",
             kind="str",
         ),
         _s(
@@ -248,5 +251,107 @@ POLISH_SCHEMA = Schema(
             "weight of the posture task (keeps the elbow near home)",
             _non_negative,
         ),
+        # --- safety supervisor (sim/safety.py) ----------------------------------------------
+        _s("safety.enabled", True, "", "run the safety supervisor", kind="bool"),
+        _s(
+            "safety.force_limit",
+            0.0,
+            "N",
+            "abort and retract above this force; 0 = FORCE_LIMIT_RATIO (2) x setpoint",
+            _non_negative,
+        ),
+        _s(
+            "safety.sensor_range",
+            _safety.SENSOR_RANGE,
+            "N",
+            "readings beyond this force are sensor faults (held, not used)",
+            _positive,
+        ),
+        _s(
+            "safety.stale_time",
+            _safety.STALE_TIME,
+            "s",
+            "identical non-zero readings this long are a frozen sensor; 0 = no check",
+            _non_negative,
+        ),
+        _s(
+            "safety.sensor_timeout",
+            _safety.SENSOR_TIMEOUT,
+            "s",
+            "abort and retract after this long without a good reading",
+            _positive,
+        ),
+        _s(
+            "safety.max_correction",
+            _safety.MAX_CORRECTION,
+            "m",
+            "clamp of the admittance correction along the normal",
+            _positive,
+        ),
+        _s(
+            "safety.tool_speed",
+            _safety.TOOL_SPEED,
+            "m/s",
+            "tool speed limit per world axis, a QP constraint; 0 = none",
+            _non_negative,
+        ),
+        _s(
+            "safety.contact_force",
+            _safety.CONTACT_FORCE,
+            "N",
+            "below this force the tool is out of contact",
+            _positive,
+        ),
+        _s(
+            "safety.contact_loss_time",
+            _safety.CONTACT_LOSS_TIME,
+            "s",
+            "out of contact this long while pressing = contact loss",
+            _positive,
+        ),
+        _s(
+            "safety.approach_speed",
+            _safety.APPROACH_SPEED,
+            "m/s",
+            "speed toward the part after contact loss",
+            _positive,
+        ),
+        _s(
+            "safety.retract_speed",
+            _safety.RETRACT_SPEED,
+            "m/s",
+            "retract speed after an abort",
+            _positive,
+        ),
+        _s(
+            "safety.retract_distance",
+            _safety.RETRACT_DISTANCE,
+            "m",
+            "retract distance after an abort",
+            _positive,
+        ),
+        _s(
+            "safety.tracking_limit",
+            _safety.TRACKING_LIMIT,
+            "m",
+            "IK lag behind the commanded tool position that means unreachable",
+            _positive,
+        ),
+        _s("safety.workspace_x_min", _safety.WORKSPACE_MIN[0], "m", "workspace box, lower x"),
+        _s("safety.workspace_x_max", _safety.WORKSPACE_MAX[0], "m", "workspace box, upper x"),
+        _s("safety.workspace_y_min", _safety.WORKSPACE_MIN[1], "m", "workspace box, lower y"),
+        _s("safety.workspace_y_max", _safety.WORKSPACE_MAX[1], "m", "workspace box, upper y"),
+        _s("safety.workspace_z_min", _safety.WORKSPACE_MIN[2], "m", "workspace box, lower z"),
+        _s("safety.workspace_z_max", _safety.WORKSPACE_MAX[2], "m", "workspace box, upper z"),
     ]
 )
+
+
+def safety_settings(config: Any) -> _safety.SafetySettings:
+    """Return the checked :class:`~fr5_admittance.sim.safety.SafetySettings` of a config."""
+    names = [f.name for f in fields(_safety.SafetySettings) if not f.name.startswith("workspace")]
+    return _safety.SafetySettings(
+        **{name: config[f"safety.{name}"] for name in names},
+        workspace_min=tuple(config[f"safety.workspace_{a}_min"] for a in "xyz"),
+        workspace_max=tuple(config[f"safety.workspace_{a}_max"] for a in "xyz"),
+    )

@@ -18,12 +18,22 @@ from ..analysis import force_metrics
 from ..config import Config
 from ..control import check_stability, make_controller
 from ..errors import InvalidParameter, UnstableSettings
-from ..ik import ConfigurationLimit, DiffIK, FrameTask, PostureTask, VelocityLimit
+from ..ik import (
+    CartesianSpeedLimit,
+    ConfigurationLimit,
+    DiffIK,
+    FrameTask,
+    PostureTask,
+    VelocityLimit,
+)
+from ..ik.backends import available
 from ..ik.limits import AccelerationLimit
 from ..planning import Phase, plan_line, plan_raster
 from ..robot import RobotModel, load_robot
 from ..world import CylinderSection, HardSpot, PaperStiffness, Plane, SpringContact, Workpiece
 from .arm import ArmLoop
+from .arm_settings import safety_settings
+from .safety import Supervisor
 from .sensor import ForceTorqueSensor
 from .servo import JointServo
 
@@ -48,6 +58,14 @@ START_TOLERANCE = 1e-9
 #: scales how far the velocity limits let each iteration go).
 START_ITERATIONS = 2000
 START_STEP = 0.01
+#: Kinematic dry run of the path at set-up: waypoints at most this far apart are checked [m],
+#: each solved to this tool-position tolerance [m] within this many IK iterations.
+REACH_SPACING = 0.005
+REACH_TOLERANCE = 1e-4
+REACH_ITERATIONS = 200
+#: Fallback QP backends tried, in order, for ``ik.fallback = "auto"`` (the first installed
+#: one that is not the primary).
+AUTO_FALLBACKS = ("daqp", "proxqp", "quadprog", "osqp")
 
 
 def _part_frame(config: Config) -> pin.SE3:
@@ -173,15 +191,115 @@ def initial_configuration(
     )
 
 
+def _fallback(config: Config) -> str | None:
+    name = config["ik.fallback"]
+    if name == "auto":
+        installed = available()
+        return next(
+            (b for b in AUTO_FALLBACKS if b in installed and b != config["ik.solver"]), None
+        )
+    return name or None
+
+
+def validate(config: Config, allow_unstable: bool = False):
+    """Check the settings together, before any robot is built; return the planned path.
+
+    Cross-setting checks the schema cannot make one key at a time: the QP backends are
+    installed, a lag servo has a time constant, the force loop is stable (unless
+    ``allow_unstable``), the safety limits are consistent, and every waypoint of the path
+    lies in the workspace box (the first one outside is named with its tick, time and
+    position).
+
+    Raises:
+        InvalidParameter: a setting, or a combination, is not allowed.
+        UnstableSettings: the force loop is unstable for the scenario's stiffness range.
+    """
+    installed = available()
+    for key in ("ik.solver", "ik.fallback"):
+        name = config[key]
+        if name not in ("", "auto") and name not in installed:
+            raise InvalidParameter(key, name, "an installed QP backend: " + ", ".join(installed))
+    if config["ik.solver"] == "auto":
+        raise InvalidParameter("ik.solver", "auto", "an installed QP backend name")
+    if config["servo.kind"] == "lag" and config["servo.tau"] <= 0.0:
+        raise InvalidParameter("servo.tau", config["servo.tau"], "> 0 [s] for a lag servo")
+    if config["path.kind"] == "raster" and config["path.stepover"] > config["path.width"]:
+        raise InvalidParameter(
+            "path.stepover",
+            config["path.stepover"],
+            f"<= path.width = {config['path.width']:g} [m]",
+        )
+    if not allow_unstable:
+        check_scenario_stability(config)
+    safety = safety_settings(config)
+    if config["safety.force_limit"] and config["safety.force_limit"] <= config["setpoint.force"]:
+        raise InvalidParameter(
+            "safety.force_limit",
+            config["safety.force_limit"],
+            f"> setpoint.force = {config['setpoint.force']:g} [N] (or 0 for the default)",
+        )
+    workpiece = workpiece_from(config)
+    path = _path(config, workpiece)
+    if config["safety.enabled"]:
+        outside = np.flatnonzero(safety.outside(path.p_world))
+        if outside.size:
+            k = int(outside[0])
+            raise InvalidParameter(
+                "path",
+                np.round(path.p_world[k], 4).tolist(),
+                f"waypoints inside the workspace box {list(safety.workspace_min)} .. "
+                f"{list(safety.workspace_max)} m (safety.workspace_*)",
+                f"first waypoint outside: tick {k}, t = {path.t[k]:.3f} s",
+            )
+    return workpiece, path
+
+
+def check_reachable(robot: RobotModel, path, frame: str, q0: np.ndarray, margin: float) -> None:
+    """Kinematic dry run: follow the path through the IK at sampled waypoints, from ``q0``.
+
+    Waypoints are taken at most :data:`REACH_SPACING` apart along the path (and the last
+    one); each must be reached to :data:`REACH_TOLERANCE` within the joint limits shrunk by
+    ``margin`` [rad], starting from the previous waypoint's solution.
+
+    Raises:
+        InvalidParameter: names the first waypoint out of reach (tick, time, position).
+    """
+    step = np.linalg.norm(np.diff(path.p_world, axis=0), axis=1)
+    travelled = np.concatenate(([0.0], np.cumsum(step)))
+    marks = np.searchsorted(travelled, np.arange(0.0, travelled[-1], REACH_SPACING))
+    ticks = np.unique(np.concatenate((marks, [len(path.t) - 1])))
+    task = FrameTask(frame, 1.0, TOOL_ORIENTATION_COST)
+    limits = [ConfigurationLimit(robot, margin), VelocityLimit(robot)]
+    ik = DiffIK(robot, [task], limits, START_STEP)
+    q = np.array(q0, dtype=float)
+    for k in ticks:
+        task.set_target(pin.SE3(path.R_world_tool[k], path.p_world[k]))
+        robot.update(q)
+        for _ in range(REACH_ITERATIONS):
+            if np.linalg.norm(task.error(robot)[:3]) < REACH_TOLERANCE:
+                break
+            q = q + ik.step().dq
+            robot.update(q)
+        else:
+            raise InvalidParameter(
+                "path",
+                np.round(path.p_world[k], 4).tolist(),
+                "waypoints the robot reaches within its joint limits (less ik.position_margin)",
+                f"first unreachable waypoint: tick {int(k)}, t = {path.t[k]:.3f} s",
+            )
+    robot.update(q0)
+
+
 def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
     """Return a ready-to-run :class:`ArmLoop` for the settings.
 
     Raises:
         UnstableSettings: the force loop is unstable for the scenario's stiffness range
             (unless ``allow_unstable``).
+        InvalidParameter: a setting is not allowed, or the path leaves the workspace or is
+            out of reach (the first bad waypoint is named).
     """
-    if not allow_unstable:
-        check_scenario_stability(config)
+    workpiece, path = validate(config, allow_unstable)
     dt = config["sim.dt"]
     robot = load_robot(
         config["robot.name"],
@@ -189,7 +307,6 @@ def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
         tool_offset=config["robot.tool_offset"],
         tool_mass=config["robot.tool_mass"],
     )
-    workpiece = workpiece_from(config)
     stiffness = PaperStiffness(
         config["env.stiffness"], config["env.stiffness_amplitude"], config["env.stiffness_period"]
     )
@@ -204,9 +321,9 @@ def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
     contact = SpringContact(
         workpiece.actual, stiffness, config["env.damping"], config["env.friction"]
     )
-    path = _path(config, workpiece)
     T_start = pin.SE3(path.R_world_tool[0], path.p_world[0])
     q0 = initial_configuration(robot, T_start, "tool_tip", robot.home)
+    check_reachable(robot, path, "tool_tip", q0, config["ik.position_margin"])
     task = FrameTask("tool_tip", 1.0, TOOL_ORIENTATION_COST)
     tasks = [task, PostureTask(config["ik.posture_cost"], q0)]
     limits = [
@@ -215,9 +332,12 @@ def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
     ]
     if config["ik.acceleration_limit"] > 0.0:
         limits.append(AccelerationLimit(robot, config["ik.acceleration_limit"]))
-    ik = DiffIK(
-        robot, tasks, limits, dt, solver=config["ik.solver"], fallback=config["ik.fallback"] or None
-    )
+    supervisor = None
+    if config["safety.enabled"]:
+        supervisor = Supervisor(safety_settings(config), dt, config["setpoint.force"])
+        if config["safety.tool_speed"] > 0.0:
+            limits.append(CartesianSpeedLimit(robot, "tool_tip", config["safety.tool_speed"]))
+    ik = DiffIK(robot, tasks, limits, dt, solver=config["ik.solver"], fallback=_fallback(config))
     bias = np.zeros(6)
     bias[2] = -config["sensor.bias"]  # a positive bias reads as extra pressing force (-F_z)
     sensor = ForceTorqueSensor(
@@ -247,6 +367,7 @@ def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
         frame_task=task,
         force=config["setpoint.force"],
         q0=q0,
+        supervisor=supervisor,
     )
 
 

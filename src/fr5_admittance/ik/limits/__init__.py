@@ -1,8 +1,16 @@
 """IK limits: each yields a box on the joint velocity (and optionally ``G v <= h`` rows)."""
 
 from .acceleration_limit import AccelerationLimit
+from .cartesian_speed_limit import CartesianSpeedLimit
 from .configuration_limit import ConfigurationLimit
 from .limit import Limit, joint_indices
 from .velocity_limit import VelocityLimit
 
-__all__ = ["AccelerationLimit", "ConfigurationLimit", "Limit", "VelocityLimit", "joint_indices"]
+__all__ = [
+    "AccelerationLimit",
+    "CartesianSpeedLimit",
+    "ConfigurationLimit",
+    "Limit",
+    "VelocityLimit",
+    "joint_indices",
+]

@@ -1,0 +1,290 @@
+"""The safety supervisor of the whole-arm loop: force limit, sensor faults, contact loss.
+
+The supervisor sits between the sensor and the controller and between the controller and the
+commanded pose. It never changes a tick's numbers while nothing trips: readings pass through
+unchanged, the correction is only clamped when it leaves its limit or, after contact loss,
+moves toward the part faster than the re-approach speed. When something trips it either
+holds (sensor fault: the last good reading is used), or ends the run: it sets
+:attr:`Supervisor.status` and the loop retracts (force limit, sensor fault past its timeout)
+or stops (workspace, solver failure, tracking).
+
+Run statuses and the exit codes ``fr5-admittance polish`` returns for them
+(:data:`EXIT_CODES`; 0 only for a completed run, 2 is reserved for bad input):
+
+==========================  ====  ==================================================
+status                      code  meaning
+==========================  ====  ==================================================
+``completed``               0     every tick of the path ran
+``aborted_force_limit``     3     the measured force exceeded ``safety.force_limit``
+``sensor_fault``            4     no good reading for ``safety.sensor_timeout``
+``solver_failure``          5     every QP backend failed: the arm was stopped
+``workspace_violation``     6     the tool tip left the ``safety.workspace`` box
+``unreachable``             7     the IK fell ``safety.tracking_limit`` behind the path
+``interrupted``             130   SIGINT / Ctrl-C (the log holds the ticks run)
+==========================  ====  ==================================================
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import finite, non_negative, positive
+from ..errors import InvalidParameter
+
+__all__ = [
+    "ABORT_STATUSES",
+    "EXIT_CODES",
+    "RETRACT_STATUSES",
+    "STATUSES",
+    "SafetySettings",
+    "Supervisor",
+]
+
+#: Run statuses -> process exit codes (0 only for ``completed``).
+EXIT_CODES = {
+    "completed": 0,
+    "aborted_force_limit": 3,
+    "sensor_fault": 4,
+    "solver_failure": 5,
+    "workspace_violation": 6,
+    "unreachable": 7,
+    "interrupted": 130,
+}
+STATUSES = tuple(EXIT_CODES)
+#: Statuses after which the loop retracts the tool along the normal before it stops.
+RETRACT_STATUSES = ("aborted_force_limit", "sensor_fault")
+#: Statuses the supervisor sets during a run (the loop ends on any of them).
+ABORT_STATUSES = (
+    "aborted_force_limit",
+    "sensor_fault",
+    "solver_failure",
+    "workspace_violation",
+    "unreachable",
+)
+
+#: Force limit as a multiple of the set pressing force when no absolute limit is given.
+FORCE_LIMIT_RATIO = 2.0
+#: Rated force range of the F/T sensor [N] (a 6-axis sensor for a 5 kg arm: +-200 N class);
+#: a reading beyond it is a fault, not a force.
+SENSOR_RANGE = 200.0
+#: Identical non-zero readings for this long are a frozen (stale) sensor [s].
+STALE_TIME = 0.05
+#: Time without a good reading before the run is aborted as a sensor fault [s].
+SENSOR_TIMEOUT = 0.2
+#: Largest admittance correction along the normal [m] (paper slope rises 70 mm: 0.1 m).
+MAX_CORRECTION = 0.1
+#: Tool speed limit [m/s] per world axis (ISO 10218-1 reduced speed: 250 mm/s).
+TOOL_SPEED = 0.25
+#: Below this measured force [N] the tool is taken as out of contact.
+CONTACT_FORCE = 0.5
+#: Out of contact for this long while pressing is contact loss [s].
+CONTACT_LOSS_TIME = 0.1
+#: Speed [m/s] at which the correction may move toward the part after contact loss.
+APPROACH_SPEED = 0.01
+#: Retract speed [m/s] and distance [m] along the outward normal after an abort.
+RETRACT_SPEED = 0.05
+RETRACT_DISTANCE = 0.02
+#: Distance [m] between commanded and reached tool position beyond which the path is
+#: unreachable.
+TRACKING_LIMIT = 0.01
+#: Workspace box of the tool tip in the base frame [m]: the FR5's 922 mm reach, above the
+#: floor the base stands on.
+WORKSPACE_MIN = (-1.0, -1.0, 0.0)
+WORKSPACE_MAX = (1.0, 1.0, 1.2)
+
+
+@dataclass(frozen=True)
+class SafetySettings:
+    """Limits of the supervisor (all checked; 0 disables a check where noted).
+
+    Attributes:
+        force_limit: abort above this measured force [N]; 0 = ``FORCE_LIMIT_RATIO`` x set.
+        sensor_range: readings beyond this force norm [N] are faults.
+        stale_time: identical non-zero readings this long are a fault [s]; 0 = no check.
+        sensor_timeout: abort after this long without a good reading [s].
+        max_correction: clamp of the correction along the normal [m].
+        tool_speed: tool speed limit per world axis [m/s]; 0 = none (used by the IK).
+        contact_force: contact threshold [N].
+        contact_loss_time: out of contact this long while pressing = contact loss [s].
+        approach_speed: re-approach speed toward the part after contact loss [m/s].
+        retract_speed: retract speed after an abort [m/s].
+        retract_distance: retract distance after an abort [m].
+        tracking_limit: commanded-to-reached tool distance that means unreachable [m].
+        workspace_min: lower corner (3,) of the tool-tip box [m].
+        workspace_max: upper corner (3,) of the tool-tip box [m].
+    """
+
+    force_limit: float = 0.0
+    sensor_range: float = SENSOR_RANGE
+    stale_time: float = STALE_TIME
+    sensor_timeout: float = SENSOR_TIMEOUT
+    max_correction: float = MAX_CORRECTION
+    tool_speed: float = TOOL_SPEED
+    contact_force: float = CONTACT_FORCE
+    contact_loss_time: float = CONTACT_LOSS_TIME
+    approach_speed: float = APPROACH_SPEED
+    retract_speed: float = RETRACT_SPEED
+    retract_distance: float = RETRACT_DISTANCE
+    tracking_limit: float = TRACKING_LIMIT
+    workspace_min: tuple[float, float, float] = WORKSPACE_MIN
+    workspace_max: tuple[float, float, float] = WORKSPACE_MAX
+
+    def __post_init__(self) -> None:
+        non_negative("safety.force_limit", self.force_limit, "N")
+        for name, unit in (
+            ("sensor_range", "N"),
+            ("sensor_timeout", "s"),
+            ("max_correction", "m"),
+            ("contact_force", "N"),
+            ("contact_loss_time", "s"),
+            ("approach_speed", "m/s"),
+            ("retract_speed", "m/s"),
+            ("retract_distance", "m"),
+            ("tracking_limit", "m"),
+        ):
+            positive(f"safety.{name}", getattr(self, name), unit)
+        non_negative("safety.stale_time", self.stale_time, "s")
+        non_negative("safety.tool_speed", self.tool_speed, "m/s")
+        low = [finite("safety.workspace_min", v, "m") for v in self.workspace_min]
+        high = [finite("safety.workspace_max", v, "m") for v in self.workspace_max]
+        if len(low) != 3 or len(high) != 3:
+            raise InvalidParameter("safety.workspace", (low, high), "two corners of 3 values [m]")
+        for axis, (a, b) in zip("xyz", zip(low, high, strict=True), strict=True):
+            if not a < b:
+                raise InvalidParameter(
+                    f"safety.workspace_{axis}_max", b, f"> safety.workspace_{axis}_min = {a:g} [m]"
+                )
+
+    def force_limit_for(self, force: float) -> float:
+        """Return the force limit [N] for a set pressing force ``force`` [N]."""
+        return self.force_limit or FORCE_LIMIT_RATIO * force
+
+    def outside(self, p_world: np.ndarray) -> np.ndarray:
+        """Return a mask of the points (n, 3) [m] outside the workspace box."""
+        p = np.atleast_2d(p_world)
+        low, high = np.array(self.workspace_min), np.array(self.workspace_max)
+        return np.any((p < low) | (p > high), axis=1)
+
+
+class Supervisor:
+    """Per-tick safety checks of one run (state: last good reading, timers, status).
+
+    Args:
+        settings: the limits.
+        dt: control period [s].
+        force: set pressing force [N] (for the default force limit).
+    """
+
+    def __init__(self, settings: SafetySettings, dt: float, force: float) -> None:
+        self.settings = settings
+        self.dt = positive("dt", dt, "s")
+        self.force_limit = settings.force_limit_for(positive("force", force, "N"))
+        self._stale_ticks = (
+            max(2, math.ceil(settings.stale_time / self.dt)) if settings.stale_time else 0
+        )
+        self._timeout_ticks = max(1, math.ceil(settings.sensor_timeout / self.dt))
+        self._loss_ticks = max(1, math.ceil(settings.contact_loss_time / self.dt))
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the run: no fault, no status, no last reading."""
+        self.status = "completed"
+        self.reason = ""
+        self.tick: int | None = None  # the tick the status was set at
+        self.sensor_faults = 0
+        self.contact_losses = 0
+        self._good = 0.0
+        self._bad_ticks = 0
+        self._last = None
+        self._same = 0
+        self._out_of_contact = 0
+        self.reapproach = False
+
+    def trip(self, status: str, tick: int, reason: str) -> None:
+        """End the run with ``status`` at ``tick`` (the first trip wins)."""
+        if self.status == "completed":
+            self.status, self.tick, self.reason = status, tick, reason
+
+    @property
+    def tripped(self) -> bool:
+        """True once a status other than ``completed`` is set."""
+        return self.status != "completed"
+
+    def reading(self, tick: int, wrench: np.ndarray, force: float) -> float:
+        """Return the pressing force [N] to use: ``force``, or the last good one on a fault.
+
+        Args:
+            tick: tick index.
+            wrench: the sensor reading (6,) [N, N m].
+            force: its pressing force [N].
+        """
+        fault = not math.isfinite(force) or not np.all(np.isfinite(wrench))
+        if not fault:
+            fault = float(np.linalg.norm(wrench[:3])) > self.settings.sensor_range
+        if not fault and self._stale_ticks:
+            if self._last is not None and force != 0.0 and np.array_equal(wrench, self._last):
+                self._same += 1
+            else:
+                self._same = 0
+            self._last = np.array(wrench, dtype=float)
+            fault = self._same >= self._stale_ticks
+        if not fault:
+            self._bad_ticks = 0
+            self._good = force
+            return force
+        self.sensor_faults += 1
+        self._bad_ticks += 1
+        if self._bad_ticks >= self._timeout_ticks:
+            self.trip("sensor_fault", tick, f"no good F/T reading for {self._bad_ticks} ticks")
+        return self._good
+
+    def force(self, tick: int, force: float) -> None:
+        """Trip ``aborted_force_limit`` if ``force`` [N] is above the limit."""
+        if force > self.force_limit:
+            self.trip(
+                "aborted_force_limit",
+                tick,
+                f"force {force:.4g} N above the limit {self.force_limit:.4g} N",
+            )
+
+    def contact(self, force: float, pressing: bool, setpoint: float) -> None:
+        """Track contact loss: out of contact while pressing for ``contact_loss_time``."""
+        threshold = self.settings.contact_force
+        if pressing and setpoint > 2.0 * threshold and force < threshold:
+            self._out_of_contact += 1
+            if self._out_of_contact >= self._loss_ticks and not self.reapproach:
+                self.reapproach = True
+                self.contact_losses += 1
+        else:
+            self._out_of_contact = 0
+            if force >= threshold:
+                self.reapproach = False
+
+    def correction(self, e: float, e_prev: float) -> float:
+        """Return the correction [m] clamped to its limit and, after contact loss, in rate."""
+        limit = self.settings.max_correction
+        clamped = min(max(e, -limit), limit)
+        if self.reapproach:
+            clamped = max(clamped, e_prev - self.settings.approach_speed * self.dt)
+        return clamped
+
+    def workspace(self, tick: int, p_tip: np.ndarray) -> None:
+        """Trip ``workspace_violation`` if the tool tip [m] is outside the box."""
+        if self.settings.outside(p_tip)[0]:
+            self.trip(
+                "workspace_violation",
+                tick,
+                f"tool tip {np.round(p_tip, 4).tolist()} m outside the workspace box",
+            )
+
+    def tracking(self, tick: int, distance: float) -> None:
+        """Trip ``unreachable`` if the IK is ``distance`` [m] behind the commanded pose."""
+        if distance > self.settings.tracking_limit:
+            self.trip(
+                "unreachable",
+                tick,
+                f"the IK is {1e3 * distance:.3g} mm behind the commanded tool pose",
+            )
