@@ -27,6 +27,7 @@ run ends with its status in ``log.meta``. While nothing trips it changes no numb
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -244,7 +245,8 @@ class ArmLoop:
                 controller.realised(e_realised)
             e_prev = e_realised if retract is None else e_prev
             if sup is not None and retract is None and result is not None:
-                sup.tracking(k, float(np.linalg.norm(p_cmd - T_target.translation)))
+                gap = (p_cmd - T_target.translation).tolist()
+                sup.tracking(k, math.sqrt(gap[0] ** 2 + gap[1] ** 2 + gap[2] ** 2))
             # log (the state this tick acted on, and the command it sent)
             arrays["t"][k] = t
             arrays["phase"][k] = phase
