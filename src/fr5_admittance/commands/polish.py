@@ -4,12 +4,19 @@ Loads a shipped scenario (or a TOML file), applies ``--controller`` and ``--set`
 loop with a progress bar, writes the per-tick log (``.npz`` and ``.csv``), PNG plots and a
 metrics JSON into ``--out``, prints a summary (or one JSON object with ``--json``), and can
 show the run in meshcat (``--viz live``) or export an offline HTML replay (``--viz html``).
+
+Every run ends with a status, written to the log's meta, the JSON summary and the exit code:
+0 completed, 3 aborted_force_limit, 4 sensor_fault, 5 solver_failure, 6 workspace_violation,
+7 unreachable, 130 interrupted (Ctrl-C: the ticks run so far are saved, and the message says
+where). Bad input (settings, an unstable loop, a path outside the workspace or out of reach)
+is found before the run starts: one line on stderr and exit code 2.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -19,6 +26,7 @@ from ..analysis.arm_plots import write_run_plots
 from ..config import scenario_names, scenario_path
 from ..control import CONTROLLER_KINDS
 from ..sim.arm_settings import POLISH_SCHEMA
+from ..sim.safety import EXIT_CODES
 from ..sim.scenario import build, summarise
 
 __all__ = ["register", "run_polish"]
@@ -36,7 +44,12 @@ def run_polish(
     allow_unstable: bool = False,
     viz: str | None = None,
 ) -> dict[str, Any]:
-    """Run one scenario; write its files under ``out``; return the JSON summary."""
+    """Run one scenario; write its files under ``out``; return the JSON summary.
+
+    The summary's ``status`` says how the run ended (see the module doc). On Ctrl-C the log,
+    plots and summary of the ticks run so far are written first, then ``KeyboardInterrupt``
+    is raised again with the log's path in its message.
+    """
     sets = list(overrides)
     if controller is not None:
         sets.append(f'controller.kind="{controller}"')
@@ -47,21 +60,28 @@ def run_polish(
     loop = build(config, allow_unstable=allow_unstable)
     live = None
     if viz == "live":
-        from ..viz.live import live_view_for
+        from ..viz.run import live_view_for
 
         live = live_view_for(loop)
     bar = ProgressBar(f"polish {name} {kind}", enabled=not quiet)
     start = time.perf_counter()
-    status = "completed"
+    interrupted = False
     try:
         loop.run(progress=bar, on_tick=live)
     except KeyboardInterrupt:
-        status = "interrupted"
+        interrupted = True
     elapsed = time.perf_counter() - start
+    if interrupted:
+        loop.log.meta.update(status="interrupted", status_tick=loop.log.count)
+    status = loop.log.meta.get("status", "completed")
     bar.close(status)
-    loop.log.meta.update(scenario=name, controller=kind, status=status, settings=config.as_nested())
+    loop.log.meta.update(scenario=name, controller=kind, settings=config.as_nested())
     npz, csv = loop.log.save(out / "log")
     summary: dict[str, Any] = {"scenario": name, "controller": kind, "status": status}
+    for key in ("status_tick", "status_time_s", "reason"):
+        if key in loop.log.meta:
+            summary[key] = loop.log.meta[key]
+    summary["ticks"] = loop.log.count
     summary.update(summarise(loop, config["sim.steady_window"]))
     summary["ticks_per_s"] = loop.log.count / elapsed if elapsed > 0 else None
     files = {"log_npz": npz, "log_csv": csv}
@@ -75,14 +95,17 @@ def run_polish(
         )
     )
     if viz == "html":
-        from ..viz.replay import replay_loop
+        from ..viz.run import replay_loop
 
         files["html"] = replay_loop(loop, out / "replay.html")
     summary["files"] = {k: str(v) for k, v in files.items()}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     summary["files"]["summary"] = str(out / "summary.json")
-    if status == "interrupted":
-        raise KeyboardInterrupt(f"interrupted; the ticks run so far are saved in {npz}")
+    if interrupted:
+        raise KeyboardInterrupt(
+            f"interrupted at tick {loop.log.count} of {loop.ticks}; the ticks run so far are "
+            f"saved in {npz} (summary {out / 'summary.json'})"
+        )
     return summary
 
 
@@ -100,20 +123,27 @@ def _print_summary(summary: dict[str, Any]) -> None:
 
 
 def _main(args: argparse.Namespace) -> int:
-    summary = run_polish(
-        args.scenario,
-        tuple(args.set),
-        Path(args.out) if args.out else None,
-        args.controller,
-        quiet=args.json,
-        allow_unstable=args.allow_unstable,
-        viz=args.viz,
-    )
+    try:
+        summary = run_polish(
+            args.scenario,
+            tuple(args.set),
+            Path(args.out) if args.out else None,
+            args.controller,
+            quiet=args.json,
+            allow_unstable=args.allow_unstable,
+            viz=args.viz,
+        )
+    except KeyboardInterrupt as interrupt:
+        print(f"error: {interrupt}", file=sys.stderr)
+        return EXIT_CODES["interrupted"]
     if args.json:
         print(json.dumps(summary))
     else:
         _print_summary(summary)
-    return 0
+    if summary["status"] != "completed":
+        reason = summary.get("reason", "")
+        print(f"error: run ended with status {summary['status']}: {reason}", file=sys.stderr)
+    return EXIT_CODES.get(summary["status"], 1)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
