@@ -1,0 +1,279 @@
+"""Fault injection on the whole-arm loop: a matrix of faults x controllers, with verdicts.
+
+The base run is short and fast: the FR5 experiment (8 ms ServoJ period, 10 N, pad on steel)
+on a 30 mm line, with an approach from 10 mm above the planned surface so that a part higher
+or lower than planned is met by the force loop, not at rest. Each fault is a set of setting
+overrides and/or a change to the built loop (a sensor corruption, a failing QP backend, a
+start next to or outside a joint limit). For each run the matrix reports the peak measured
+force, the joint-limit violations (ticks at which a joint moved further outside its limits),
+the final status against the expected one, and the time to recover.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..config import scenario_path
+from ..ik.backends import BackendResult
+from ..planning import IN_CONTACT_PHASES, Phase
+from .arm import ArmLoop
+from .arm_settings import POLISH_SCHEMA
+from .scenario import build
+
+__all__ = ["FAULTS", "MATRIX_CONTROLLERS", "Fault", "FaultResult", "run_fault", "run_matrix"]
+
+#: The base scenario and its overrides: short, 8 ms, approach from 10 mm above.
+BASE_SCENARIO = "fr5-experiment"
+BASE_OVERRIDES = (
+    'path.kind="line"',
+    "path.length=0.03",
+    "path.dwell=1.0",
+    "path.approach_height=0.01",
+    "path.lead_out=0.005",
+    "safety.max_correction=0.02",
+)
+#: Controllers the matrix runs by default.
+MATRIX_CONTROLLERS = ("AC", "AAC", "TD+AAC")
+#: The fault starts this long after the polishing phase begins [s].
+FAULT_DELAY = 0.3
+#: Recovered once the true force stays within this fraction of the set force [-] ...
+RECOVERY_BAND = 0.2
+#: ... or within this absolute band [N], whichever is wider.
+RECOVERY_BAND_MIN = 1.0
+#: A joint moving further outside its limits by more than this counts as a violation [rad].
+VIOLATION_EPS = 1e-9
+#: Margin of the near-limit start inside the limit, and the excess of the outside start [rad].
+NEAR_LIMIT = 0.01
+OUTSIDE_LIMIT = 0.05
+#: The joint started near / outside its limit: the wrist spin (free for a round pad).
+LIMIT_JOINT = 5
+#: Injected faults' sizes.
+SPIKE_FORCE = 200.0  # [N]
+DROPOUT_TIME = 0.05  # [s]
+BIAS_DRIFT = 0.5  # [N/s]
+SERVO_DELAY = 5  # [ticks]
+SOLVER_FAILURE_TICKS = 20  # [ticks]
+SURFACE_OFFSET = 0.005  # [m]
+HARD_SPOT_FACTOR = 10.0  # [-]
+
+
+@dataclass(frozen=True)
+class Fault:
+    """One injected fault.
+
+    Attributes:
+        name: short label.
+        expected: the status the run must end with.
+        overrides: extra ``--set`` strings.
+        inject: ``inject(loop, fault_tick)`` changes the built loop (or ``None``).
+        from_start: the fault acts from the first contact on (recovery timed from there).
+        spike: the measured force may exceed the limit (the fault is a false reading).
+    """
+
+    name: str
+    expected: str
+    overrides: tuple[str, ...] = ()
+    inject: Callable[[ArmLoop, int], None] | None = None
+    from_start: bool = False
+    spike: bool = False
+
+
+def _spike(loop: ArmLoop, tick: int) -> None:
+    def corrupt(k: int, wrench: np.ndarray) -> np.ndarray:
+        if k == tick:
+            wrench[2] -= SPIKE_FORCE  # pressing reads as -F_z
+        return wrench
+
+    loop.sensor.corrupt = corrupt
+
+
+def _dropout(loop: ArmLoop, tick: int) -> None:
+    end = tick + max(1, round(DROPOUT_TIME / loop.dt))
+
+    def corrupt(k: int, wrench: np.ndarray) -> np.ndarray:
+        if tick <= k < end:
+            wrench[:] = np.nan
+        return wrench
+
+    loop.sensor.corrupt = corrupt
+
+
+def _drift(loop: ArmLoop, tick: int) -> None:
+    sensor = loop.sensor
+
+    def corrupt(k: int, wrench: np.ndarray) -> np.ndarray:
+        if k == tick:
+            rate = np.zeros(6)
+            rate[2] = -BIAS_DRIFT  # reads as a growing pressing force
+            sensor.bias_drift_rate = rate  # from the next reading on
+        return wrench
+
+    sensor.corrupt = corrupt
+
+
+def _failing(backends: Sequence[Any], tick_box: list[int], start: int, ticks: int) -> None:
+    for backend in backends:
+        solve = backend.solve
+
+        def failing(*args, _solve=solve):
+            if start <= tick_box[0] < start + ticks:
+                return BackendResult(None, "injected failure", 0)
+            return _solve(*args)
+
+        backend.solve = failing
+
+
+def _solver(all_backends: bool) -> Callable[[ArmLoop, int], None]:
+    def inject(loop: ArmLoop, tick: int) -> None:
+        ik = loop.ik
+        counter = [0]
+        step = ik.step
+
+        def counted(q=None):
+            try:
+                return step(q)
+            finally:
+                counter[0] += 1
+
+        ik.step = counted
+        backends = ik._backends if all_backends else ik._backends[:1]
+        _failing(backends, counter, tick, SOLVER_FAILURE_TICKS)
+
+    return inject
+
+
+def _start_at_limit(offset: float) -> Callable[[ArmLoop, int], None]:
+    def inject(loop: ArmLoop, tick: int) -> None:
+        limits = loop.robot.limits
+        q0 = loop.q0.copy()
+        q0[LIMIT_JOINT] = limits.upper[LIMIT_JOINT] + offset
+        loop.q0 = q0
+        posture = loop.ik.tasks[1]  # keeps the elbow near the start: aim it inside the limits
+        posture.set_target(np.clip(q0, limits.lower + NEAR_LIMIT, limits.upper - NEAR_LIMIT))
+
+    return inject
+
+
+FAULTS: tuple[Fault, ...] = (
+    Fault("none", "completed"),
+    Fault("surface_5mm_higher", "completed", (f"surface.offset={SURFACE_OFFSET}",), None, True),
+    Fault("surface_5mm_lower", "completed", (f"surface.offset={-SURFACE_OFFSET}",), None, True),
+    Fault(
+        "hard_spot_10x",
+        "aborted_force_limit",
+        (
+            f"env.hard_spot_factor={HARD_SPOT_FACTOR}",
+            "env.hard_spot_s=0.02",
+            "env.hard_spot_radius=0.01",
+        ),
+    ),
+    Fault("sensor_spike_200N", "completed", (), _spike, spike=True),
+    Fault("sensor_dropout_50ms", "completed", (), _dropout),
+    Fault("sensor_bias_drift", "completed", (), _drift),
+    Fault("servo_delay_5_ticks", "completed", (f"servo.delay_ticks={SERVO_DELAY}",), None, True),
+    Fault("solver_failure", "completed", (), _solver(False)),
+    Fault("solver_failure_all_backends", "solver_failure", (), _solver(True)),
+    Fault("start_near_joint_limit", "completed", (), _start_at_limit(-NEAR_LIMIT), True),
+    Fault("start_outside_joint_limit", "completed", (), _start_at_limit(OUTSIDE_LIMIT), True),
+)
+
+
+@dataclass
+class FaultResult:
+    """The verdict of one fault run (the keys of ``faults --json``)."""
+
+    fault: str
+    controller: str
+    peak_force_N: float
+    force_limit_N: float
+    limit_violations: int
+    status: str
+    expected_status: str
+    recovery_time_s: float | None
+    passed: bool
+    spike: bool = field(default=False, repr=False)
+
+    def as_dict(self) -> dict[str, Any]:
+        """Return the JSON row."""
+        row = dict(vars(self))
+        row.pop("spike")
+        return row
+
+
+def limit_violations(q: np.ndarray, q0: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> int:
+    """Return the ticks at which a joint is further outside its limits than the tick before."""
+    q_all = np.vstack((q0, q))
+    excess = np.maximum(np.maximum(lower - q_all, q_all - upper), 0.0)
+    worse = excess[1:] > excess[:-1] + VIOLATION_EPS
+    return int(np.count_nonzero(worse.any(axis=1)))
+
+
+def _recovery(loop: ArmLoop, start: int, completed: bool) -> float | None:
+    data = loop.log.view()
+    pressing = np.isin(data["phase"], [int(p) for p in IN_CONTACT_PHASES])
+    band = max(RECOVERY_BAND * loop.force, RECOVERY_BAND_MIN)
+    bad = pressing & (np.abs(data["force_tool"] - loop.force) > band)
+    bad[:start] = False
+    if not completed:
+        return None
+    last_bad = np.flatnonzero(bad)
+    if last_bad.size == 0:
+        return 0.0
+    k = int(last_bad[-1]) + 1
+    if k >= len(bad) or not pressing[k:].any():
+        return None  # never settled back while pressing
+    return float((k - start) * loop.dt)
+
+
+def run_fault(fault: Fault, controller: str) -> FaultResult:
+    """Build the base run with ``fault`` and ``controller``, run it, judge it."""
+    sets = [*BASE_OVERRIDES, *fault.overrides, f'controller.kind="{controller}"']
+    config = POLISH_SCHEMA.load(scenario_path(BASE_SCENARIO), sets)
+    # the real part may be stiffer than the stability check's range: that is the fault
+    loop = build(config, allow_unstable=True)
+    phase = np.asarray(loop.path.phase)
+    polish = int(np.flatnonzero(phase == int(Phase.POLISH))[0])
+    contact = int(np.flatnonzero(phase == int(Phase.CONTACT))[0])
+    fault_tick = polish + round(FAULT_DELAY / loop.dt)
+    if fault.inject is not None:
+        fault.inject(loop, fault_tick)
+    loop.run()
+    data = loop.log.view()
+    status = loop.log.meta["status"]
+    raw = data["force_raw"]
+    peak = float(np.max(raw[np.isfinite(raw)])) if np.isfinite(raw).any() else math.nan
+    limits = loop.robot.limits
+    violations = limit_violations(data["q"], loop.q0, limits.lower, limits.upper)
+    force_limit = loop.supervisor.force_limit
+    start = contact if fault.from_start else fault_tick
+    recovery = _recovery(loop, start, status == "completed")
+    within = fault.spike or peak <= (1.0 + FORCE_MARGIN) * force_limit
+    passed = status == fault.expected and violations == 0 and within
+    return FaultResult(
+        fault.name,
+        controller,
+        peak,
+        force_limit,
+        violations,
+        status,
+        fault.expected,
+        recovery,
+        bool(passed),
+        fault.spike,
+    )
+
+
+#: The measured force may exceed the limit by this fraction before a run fails [-].
+FORCE_MARGIN = 0.1
+
+
+def run_matrix(
+    controllers: Sequence[str] = MATRIX_CONTROLLERS, faults: Sequence[Fault] = FAULTS
+) -> list[FaultResult]:
+    """Run every fault against every controller; return the verdicts."""
+    return [run_fault(fault, kind) for fault in faults for kind in controllers]
