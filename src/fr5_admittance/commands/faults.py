@@ -1,0 +1,54 @@
+"""``fr5-admittance faults``: run the fault-injection matrix against the force controllers.
+
+Each injected fault (a part higher or lower than planned, a hard spot, sensor spike, dropout
+and drift, a servo delay, QP solver failures, a start next to or outside a joint limit) runs
+on a short 8 ms FR5 scenario with each controller. Prints a table (or, with ``--json``,
+``{"faults": [{fault, controller, peak_force_N, force_limit_N, limit_violations, status,
+expected_status, recovery_time_s, passed}, ...]}``). Exit code 0 if every run passed, else 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from ..control import CONTROLLER_KINDS
+from ..sim.faults import FAULTS, MATRIX_CONTROLLERS, run_matrix
+
+__all__ = ["register"]
+
+
+def _main(args: argparse.Namespace) -> int:
+    controllers = tuple(args.controller) if args.controller else MATRIX_CONTROLLERS
+    faults = [f for f in FAULTS if not args.fault or f.name in args.fault]
+    results = run_matrix(controllers, faults)
+    if args.json:
+        print(json.dumps({"faults": [r.as_dict() for r in results]}))
+    else:
+        for r in results:
+            recovery = "-" if r.recovery_time_s is None else f"{r.recovery_time_s:.3f} s"
+            print(
+                f"{r.fault:30s} {r.controller:7s} peak {r.peak_force_N:7.2f} N "
+                f"(limit {r.force_limit_N:g}) violations {r.limit_violations} "
+                f"{r.status:20s} (expected {r.expected_status}) recovery {recovery:>9s} "
+                f"{'ok' if r.passed else 'FAIL'}"
+            )
+    return 0 if all(r.passed for r in results) else 1
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``faults`` sub-command."""
+    parser = subparsers.add_parser(
+        "faults",
+        help="run the fault-injection matrix on the simulated FR5",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    parser.add_argument(
+        "--controller", action="append", choices=CONTROLLER_KINDS, help="controller(s) to test"
+    )
+    parser.add_argument(
+        "--fault", action="append", choices=[f.name for f in FAULTS], help="fault(s) to inject"
+    )
+    parser.set_defaults(func=_main)
