@@ -60,3 +60,12 @@ class LiveView:
         self._last_t = t
         self.frames_sent += 1
         return True
+
+
+def __getattr__(name: str):
+    # ``live_view_for`` lives in ``viz.run`` (it imports this module); re-exported lazily.
+    if name == "live_view_for":
+        from .run import live_view_for
+
+        return live_view_for
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
