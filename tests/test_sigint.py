@@ -1,0 +1,46 @@
+"""A SIGINT during ``polish`` saves the ticks run so far, says where, and exits 130."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+
+from fr5_admittance.sim.log import load_log
+
+#: Wait at most this long for the run to start ticking, and for it to end after SIGINT [s].
+START_TIMEOUT = 120.0
+END_TIMEOUT = 60.0
+
+
+def test_sigint_during_polish_leaves_a_readable_log(tmp_path):
+    # paper-plane at 0.1 ms runs 70000+ ticks: long enough to be interrupted mid-run
+    argv = [sys.executable, "-m", "fr5_admittance", "polish", "--scenario", "paper-plane"]
+    argv += ["--out", str(tmp_path)]
+    # a test runner started in the background inherits SIGINT ignored; a user's shell does not
+    process = subprocess.Popen(
+        argv,
+        stderr=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        seen = b""
+        while b"%" not in seen:  # the progress bar draws once ticking has started
+            byte = process.stderr.read(1)
+            assert byte, "polish ended before it started ticking"
+            seen += byte
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=END_TIMEOUT)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 130
+    message = err.decode().strip().splitlines()[-1]
+    log_path = tmp_path / "paper-plane-TDAAC" / "log.npz"
+    assert message.startswith("error: interrupted at tick") and str(log_path) in message
+    channels, meta = load_log(log_path)
+    assert meta["status"] == "interrupted"
+    assert 0 < meta["ticks"] < 70000
+    assert len(channels["t"]) == meta["ticks"]
+    assert (tmp_path / "paper-plane-TDAAC" / "summary.json").exists()
