@@ -1,0 +1,48 @@
+"""The fault-injection matrix: no joint limit violated, force within 10 % of the limit, and
+every run ends in its expected status."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from fr5_admittance.cli import main
+from fr5_admittance.sim.faults import FAULTS, FORCE_MARGIN, MATRIX_CONTROLLERS, run_fault
+
+_CACHE: dict = {}
+
+
+def result(fault, controller):
+    key = (fault.name, controller)
+    if key not in _CACHE:
+        _CACHE[key] = run_fault(fault, controller)
+    return _CACHE[key]
+
+
+@pytest.mark.parametrize("controller", MATRIX_CONTROLLERS)
+@pytest.mark.parametrize("fault", FAULTS, ids=[f.name for f in FAULTS])
+def test_fault_run_is_safe_and_ends_as_expected(fault, controller):
+    r = result(fault, controller)
+    assert r.limit_violations == 0
+    if not fault.spike:
+        assert r.peak_force_N <= (1.0 + FORCE_MARGIN) * r.force_limit_N
+    assert r.status == r.expected_status
+    assert r.passed
+
+
+def test_faults_json_has_the_documented_keys(capsys):
+    code = main(["faults", "--json", "--controller", "AC", "--fault", "none"])
+    rows = json.loads(capsys.readouterr().out)["faults"]
+    assert code == 0
+    assert set(rows[0]) == {
+        "fault",
+        "controller",
+        "peak_force_N",
+        "force_limit_N",
+        "limit_violations",
+        "status",
+        "expected_status",
+        "recovery_time_s",
+        "passed",
+    }
