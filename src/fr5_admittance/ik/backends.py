@@ -78,6 +78,10 @@ class Backend(abc.ABC):
         """Drop warm-start information (the next solve starts cold)."""
 
 
+#: OSQP treats bounds beyond this magnitude as infinite (its OSQP_INFTY).
+OSQP_INFINITY = 1e30
+
+
 class OsqpBackend(Backend):
     """A persistent ``osqp.OSQP``: set up once, then ``update(Px=, q=, l=, u=, Ax=)`` per call."""
 
@@ -95,8 +99,11 @@ class OsqpBackend(Backend):
         self._p_rows, self._p_cols = rows[order], cols[order]
         self._Ax = np.zeros((nv, 1 + m))  # column j of A = [e_j; G[:, j]]
         self._Ax[:, 0] = 1.0
-        self._l = np.full(nv + m, -np.inf)
-        self._u = np.full(nv + m, np.inf)
+        # OSQP's own infinity, not np.inf: the raw extension object (below) does not clip
+        # infinite bounds as the Python wrapper does, and with -inf in l every solve after
+        # the first one stops at the iteration limit.
+        self._l = np.full(nv + m, -OSQP_INFINITY)
+        self._u = np.full(nv + m, OSQP_INFINITY)
         self._solver = None
         self._raw = None
         self._solved = osqp.SolverStatus.OSQP_SOLVED

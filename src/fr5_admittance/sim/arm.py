@@ -40,7 +40,7 @@ from ..errors import NoSolutionFound
 from ..ik import DiffIK, FrameTask
 from ..planning import IN_CONTACT_PHASES, Phase
 from ..robot import RobotModel
-from ..world import SpringContact
+from ..world import SpringContact, wrench_about
 from .log import TickLog
 from .safety import RETRACT_STATUSES, Supervisor
 from .sensor import ForceTorqueSensor, pressing_force
@@ -184,8 +184,8 @@ class ArmLoop:
             p_prev = p_tip.copy()
             state = contact.wrench(t, p_tip, v_tip)
             f_world = state.force_world
-            torque = np.cross(p_tip - sensor_pose.translation, f_world)
-            reading = sensor.measure(np.concatenate((f_world, torque)), sensor_pose.rotation)
+            wrench = wrench_about(f_world, p_tip, sensor_pose.translation)
+            reading = sensor.measure(wrench, sensor_pose.rotation)
             f_raw = f_measured = pressing_force(reading)
             f_desired = self._f_desired[k]
             if sup is not None:

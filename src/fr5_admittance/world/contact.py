@@ -41,9 +41,14 @@ class ContactState(NamedTuple):
 def wrench_about(
     force_world: np.ndarray, p_application_world: np.ndarray, p_ref_world: np.ndarray
 ) -> np.ndarray:
-    """Return the wrench (6,) ``[f, m]`` [N, N m] of a point force about ``p_ref_world``."""
-    moment = np.cross(p_application_world - p_ref_world, force_world)
-    return np.concatenate((force_world, moment))
+    """Return the wrench (6,) ``[f, m]`` [N, N m] of a point force about ``p_ref_world``.
+
+    Scalar arithmetic: it runs every control tick, and ``np.cross`` on 3-vectors costs ~10x
+    more than these six products.
+    """
+    fx, fy, fz = force_world.tolist()
+    rx, ry, rz = (p_application_world - p_ref_world).tolist()
+    return np.array([fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx])
 
 
 class SpringContact:

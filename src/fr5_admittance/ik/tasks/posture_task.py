@@ -39,6 +39,7 @@ class PostureTask(Task):
         q_target = finite_array("q_target", q_target)
         weight = cost_vector("cost", self._cost, q_target.shape[0])
         self._squared_weight = weight * weight
+        self._H = np.diag(self._squared_weight)  # constant: built once per target, not per tick
         self.q_target = q_target.copy()
 
     def error(self, robot: RobotModel) -> np.ndarray:
@@ -50,8 +51,7 @@ class PostureTask(Task):
     def objective(self, robot: RobotModel, dt: float) -> Objective:
         """Return the least-squares objective of ``v = -gain (q - q_target) / dt``."""
         e = self.error(robot)
-        w2 = self._squared_weight
-        return Objective(np.diag(w2), w2 * (self.gain / dt) * e)
+        return Objective(self._H, self._squared_weight * (self.gain / dt) * e)
 
     def __repr__(self) -> str:
         return f"PostureTask(cost={self._cost!r}, gain={self.gain})"
