@@ -62,10 +62,10 @@ def test_correction_is_clamped_and_rate_limited_after_contact_loss():
     assert sup.correction(0.5, 0.0) == 0.01
     assert sup.correction(-0.003, 0.0) == -0.003
     for _ in range(2):
-        sup.contact(0.0, True, 10.0)
+        sup.contact(0.0, 10.0, 10.0)
     assert sup.reapproach
     assert sup.correction(-0.003, 0.0) == pytest.approx(-settings.approach_speed * DT)
-    sup.contact(5.0, True, 10.0)
+    sup.contact(5.0, 10.0, 10.0)
     assert not sup.reapproach
 
 
@@ -120,6 +120,37 @@ def test_force_abort_retracts_along_the_normal():
     data = loop.log.view()
     assert loop.log.meta["status"] == "aborted_force_limit"
     tick = loop.log.meta["status_tick"]
-    assert data["force_measured"][tick] > 10.5
+    assert "above the limit 10.5 N" in loop.log.meta["reason"]
+    # it trips on the force or on its rise over the arm's reaction time, so the force never
+    # runs more than 10 % past the limit
+    assert data["force_measured"].max() <= 1.1 * 10.5
     assert data["correction"][-1] - data["correction"][tick] > 0.0  # moved away
     assert data["force_normal"][-1] < data["force_normal"][tick]
+
+
+def test_an_approach_meets_the_part_slowly_until_the_force_has_landed():
+    """Before the first touch the correction may approach only at approach_speed; the TD is
+    restarted at the touch (contact() returns True once), the limit holds until half the
+    desired force is felt."""
+    settings = SafetySettings()
+    sup = Supervisor(settings, DT, 10.0, touching_at_start=False)
+    assert sup.reapproach
+    assert sup.correction(-0.01, 0.0) == pytest.approx(-settings.approach_speed * DT)
+    assert sup.contact(0.0, 10.0, 10.0) is False
+    assert sup.contact(1.0, 10.0, 10.0) is True  # first felt: restart the setpoint shaper
+    assert sup.reapproach  # 1 N < half of 10 N: still landing
+    assert sup.contact(2.0, 10.0, 10.0) is False
+    sup.contact(5.0, 10.0, 10.0)
+    assert not sup.reapproach
+    assert sup.correction(-0.01, 0.0) == -0.01
+
+
+def test_force_limit_looks_ahead_along_the_rise():
+    sup = Supervisor(SafetySettings(force_limit=20.0), DT, 10.0, reaction_time=5 * DT)
+    sup.force(0, 10.0)
+    sup.force(1, 12.0)  # rising 2 N per tick: 22 N within 5 ticks
+    assert sup.status == "aborted_force_limit" and sup.tick == 1
+    calm = Supervisor(SafetySettings(force_limit=20.0), DT, 10.0, reaction_time=5 * DT)
+    calm.force(0, 10.0)
+    calm.force(1, 10.5)  # rising 0.5 N per tick: 13 N, below the limit
+    assert not calm.tripped

@@ -202,7 +202,12 @@ class ArmLoop:
                 # 3. force controller along the tool axis
                 e = controller.step(f_desired, f_measured)
                 if sup is not None:
-                    sup.contact(f_measured, f_desired > 0.0, controller.setpoint)
+                    if sup.contact(f_measured, f_desired, controller.setpoint):
+                        # touch-down: the TD (if any) shapes the setpoint from the force now
+                        # felt, so the contact is made with a ramp, not a step
+                        shaper = getattr(controller, "shaper", None)
+                        if shaper is not None:
+                            shaper.reset(value=f_measured)
                     if sup.reapproach:
                         flags |= SAFETY_REAPPROACH
                     e_safe = sup.correction(e, e_prev)
@@ -241,7 +246,9 @@ class ArmLoop:
             # 6. anti-windup on the realised correction
             p_cmd = self.robot.data.oMf[self._tool_id].translation
             e_realised = float(np.dot(p_cmd - path.p_world[j], n_out))
-            if retract is None and abs(e_realised - e) > WINDUP_TOLERANCE:
+            # against the controller's own correction, not the (maybe clamped) command: a
+            # safety clamp holds the arm back just like a joint limit does
+            if retract is None and abs(e_realised - controller.e) > WINDUP_TOLERANCE:
                 controller.realised(e_realised)
             e_prev = e_realised if retract is None else e_prev
             if sup is not None and retract is None and result is not None:

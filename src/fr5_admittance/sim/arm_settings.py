@@ -337,6 +337,14 @@ POLISH_SCHEMA = Schema(
             "IK lag behind the commanded tool position that means unreachable",
             _positive,
         ),
+        _s(
+            "safety.reaction_time",
+            _safety.REACTION_TIME,
+            "s",
+            "look-ahead of the force limit along the force's rise; 0 = the arm's own "
+            "reaction (servo delay and lag, sensor delay and filter, one tick)",
+            _non_negative,
+        ),
         _s("safety.workspace_x_min", _safety.WORKSPACE_MIN[0], "m", "workspace box, lower x"),
         _s("safety.workspace_x_max", _safety.WORKSPACE_MAX[0], "m", "workspace box, upper x"),
         _s("safety.workspace_y_min", _safety.WORKSPACE_MIN[1], "m", "workspace box, lower y"),

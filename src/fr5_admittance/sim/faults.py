@@ -175,7 +175,16 @@ FAULTS: tuple[Fault, ...] = (
     Fault("sensor_spike_200N", "completed", (), _spike, spike=True),
     Fault("sensor_dropout_50ms", "completed", (), _dropout),
     Fault("sensor_bias_drift", "completed", (), _drift),
-    Fault("servo_delay_5_ticks", "completed", (f"servo.delay_ticks={SERVO_DELAY}",), None, True),
+    # 40 ms of transport delay destabilises this lightly damped admittance (m = 5, b = 50 on
+    # 6000 N/m; in the 1-D model one tick of delay already ends in a contact limit cycle):
+    # the expected outcome is a safe abort with the force held near its limit
+    Fault(
+        "servo_delay_5_ticks",
+        "aborted_force_limit",
+        (f"servo.delay_ticks={SERVO_DELAY}",),
+        None,
+        True,
+    ),
     Fault("solver_failure", "completed", (), _solver(False)),
     Fault("solver_failure_all_backends", "solver_failure", (), _solver(True)),
     Fault("start_near_joint_limit", "completed", (), _start_at_limit(-NEAR_LIMIT), True),

@@ -84,11 +84,19 @@ TOOL_SPEED = 1.0
 CONTACT_FORCE = 0.5
 #: Out of contact for this long while pressing is contact loss [s].
 CONTACT_LOSS_TIME = 0.1
-#: Speed [m/s] at which the correction may move toward the part after contact loss.
+#: Speed [m/s] at which the correction may move toward the part before the first touch and
+#: after contact loss ...
 APPROACH_SPEED = 0.01
+#: ... until the force reaches this fraction of the (shaped) setpoint: a soft landing, so
+#: that the force loop does not drive into the part with the speed it built up in the air.
+LANDING_FRACTION = 0.5
 #: Retract speed [m/s] and distance [m] along the outward normal after an abort.
 RETRACT_SPEED = 0.05
 RETRACT_DISTANCE = 0.02
+#: Horizon [s] over which the force limit looks ahead at the force's current rise; 0 = one
+#: tick more than the arm's own reaction (servo delay and lag, sensor delay and filter), which
+#: the scenario computes (sim/scenario.py).
+REACTION_TIME = 0.0
 #: Distance [m] between commanded and reached tool position beyond which the path is
 #: unreachable.
 TRACKING_LIMIT = 0.01
@@ -115,6 +123,9 @@ class SafetySettings:
         retract_speed: retract speed after an abort [m/s].
         retract_distance: retract distance after an abort [m].
         tracking_limit: commanded-to-reached tool distance that means unreachable [m].
+        reaction_time: look-ahead of the force limit [s]: it trips when the force, extended
+            along its present rise for this long, would pass the limit, so that the arm's
+            delay in reacting does not carry the force far beyond it; 0 = from the scenario.
         workspace_min: lower corner (3,) of the tool-tip box [m].
         workspace_max: upper corner (3,) of the tool-tip box [m].
     """
@@ -131,6 +142,7 @@ class SafetySettings:
     retract_speed: float = RETRACT_SPEED
     retract_distance: float = RETRACT_DISTANCE
     tracking_limit: float = TRACKING_LIMIT
+    reaction_time: float = REACTION_TIME
     workspace_min: tuple[float, float, float] = WORKSPACE_MIN
     workspace_max: tuple[float, float, float] = WORKSPACE_MAX
 
@@ -150,6 +162,7 @@ class SafetySettings:
             positive(f"safety.{name}", getattr(self, name), unit)
         non_negative("safety.stale_time", self.stale_time, "s")
         non_negative("safety.tool_speed", self.tool_speed, "m/s")
+        non_negative("safety.reaction_time", self.reaction_time, "s")
         low = [finite("safety.workspace_min", v, "m") for v in self.workspace_min]
         high = [finite("safety.workspace_max", v, "m") for v in self.workspace_max]
         if len(low) != 3 or len(high) != 3:
@@ -178,11 +191,24 @@ class Supervisor:
         settings: the limits.
         dt: control period [s].
         force: set pressing force [N] (for the default force limit).
+        touching_at_start: the run starts at rest on the part (no approach phase); otherwise
+            the correction approaches at ``approach_speed`` until the first touch.
+        reaction_time: look-ahead of the force limit [s] used when the settings give 0.
     """
 
-    def __init__(self, settings: SafetySettings, dt: float, force: float) -> None:
+    def __init__(
+        self,
+        settings: SafetySettings,
+        dt: float,
+        force: float,
+        touching_at_start: bool = True,
+        reaction_time: float = 0.0,
+    ) -> None:
         self.settings = settings
         self.dt = positive("dt", dt, "s")
+        self.touching_at_start = bool(touching_at_start)
+        horizon = settings.reaction_time or non_negative("reaction_time", reaction_time, "s")
+        self._rise_gain = horizon / self.dt  # force rise per tick -> rise over the horizon
         self.force_limit = settings.force_limit_for(positive("force", force, "N"))
         self._stale_ticks = (
             max(2, math.ceil(settings.stale_time / self.dt)) if settings.stale_time else 0
@@ -206,7 +232,9 @@ class Supervisor:
         self._last = None
         self._same = 0
         self._out_of_contact = 0
-        self.reapproach = False
+        self.reapproach = not self.touching_at_start
+        self._felt = False  # the approach has felt the part (the TD restarted)
+        self._force_prev: float | None = None  # no rise on the first reading
 
     def trip(self, status: str, tick: int, reason: str) -> None:
         """End the run with ``status`` at ``tick`` (the first trip wins)."""
@@ -251,26 +279,48 @@ class Supervisor:
         return self._good
 
     def force(self, tick: int, force: float) -> None:
-        """Trip ``aborted_force_limit`` if ``force`` [N] is above the limit."""
-        if force > self.force_limit:
+        """Trip ``aborted_force_limit`` if ``force`` [N], or its look-ahead, passes the limit."""
+        previous = force if self._force_prev is None else self._force_prev
+        rise = max(force - previous, 0.0) * self._rise_gain
+        self._force_prev = force
+        if force + rise > self.force_limit:
+            ahead = f" (rising to {force + rise:.4g} N within the reaction time)" if rise else ""
             self.trip(
                 "aborted_force_limit",
                 tick,
-                f"force {force:.4g} N above the limit {self.force_limit:.4g} N",
+                f"force {force:.4g} N{ahead} above the limit {self.force_limit:.4g} N",
             )
 
-    def contact(self, force: float, pressing: bool, setpoint: float) -> None:
-        """Track contact loss: out of contact while pressing for ``contact_loss_time``."""
+    def contact(self, force: float, desired: float, setpoint: float) -> bool:
+        """Track the contact; return True at a touch-down (the approach first feels the part).
+
+        Before the first touch (a run with an approach) and after contact loss (out of
+        contact while pressing for ``contact_loss_time``) the correction may move toward the
+        part only at ``approach_speed`` (:meth:`correction`), so the tool meets the part
+        slowly whatever the force loop asks; the limit holds until the force reaches
+        ``LANDING_FRACTION`` of the desired force (soft landing).
+
+        Args:
+            force: measured pressing force [N].
+            desired: the desired force of this tick [N] (0 outside the pressing phases).
+            setpoint: the controller's (shaped) setpoint of this tick [N].
+        """
         threshold = self.settings.contact_force
-        if pressing and setpoint > 2.0 * threshold and force < threshold:
+        if desired > 0.0 and setpoint > 2.0 * threshold and force < threshold:
             self._out_of_contact += 1
             if self._out_of_contact >= self._loss_ticks and not self.reapproach:
                 self.reapproach = True
+                self._felt = False
                 self.contact_losses += 1
-        else:
-            self._out_of_contact = 0
-            if force >= threshold:
-                self.reapproach = False
+            return False
+        self._out_of_contact = 0
+        if not self.reapproach or force < threshold:
+            return False
+        touch = not self._felt
+        self._felt = True
+        if force >= LANDING_FRACTION * desired:
+            self.reapproach = False
+        return touch
 
     def correction(self, e: float, e_prev: float) -> float:
         """Return the correction [m] clamped to its limit and, after contact loss, in rate."""

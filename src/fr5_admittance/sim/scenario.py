@@ -290,6 +290,19 @@ def check_reachable(robot: RobotModel, path, frame: str, q0: np.ndarray, margin:
     robot.update(q0)
 
 
+def reaction_time(config: Config) -> float:
+    """Return how long [s] the arm takes to act on a force reading.
+
+    One tick, the servo's and the sensor's transport delays, the servo lag and the sensor
+    filter's time constant.
+    """
+    dt = config["sim.dt"]
+    ticks = 1 + config["servo.delay_ticks"] + config["sensor.delay_ticks"]
+    cutoff = config["sensor.cutoff_hz"]
+    filter_tau = 1.0 / (2.0 * math.pi * cutoff) if cutoff else 0.0
+    return ticks * dt + config["servo.tau"] + filter_tau
+
+
 def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
     """Return a ready-to-run :class:`ArmLoop` for the settings.
 
@@ -334,7 +347,13 @@ def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
         limits.append(AccelerationLimit(robot, config["ik.acceleration_limit"]))
     supervisor = None
     if config["safety.enabled"]:
-        supervisor = Supervisor(safety_settings(config), dt, config["setpoint.force"])
+        supervisor = Supervisor(
+            safety_settings(config),
+            dt,
+            config["setpoint.force"],
+            touching_at_start=not np.any(path.phase == int(Phase.APPROACH)),
+            reaction_time=reaction_time(config),
+        )
         if config["safety.tool_speed"] > 0.0:
             limits.append(CartesianSpeedLimit(robot, "tool_tip", config["safety.tool_speed"]))
     ik = DiffIK(robot, tasks, limits, dt, solver=config["ik.solver"], fallback=_fallback(config))
