@@ -20,7 +20,7 @@ from ..errors import InvalidParameter, NoSolutionFound
 from ..robot import RobotModel
 from .backends import Backend, make_backend
 from .limits import Limit
-from .problem import UNBOUNDED_VELOCITY, intersect, ordered, violation
+from .problem import UNBOUNDED_VELOCITY, intersect, ordered
 from .settings import DEFAULT_SOLVER, VIOLATION_TOLERANCE
 from .tasks import Task
 
@@ -167,8 +167,8 @@ class DiffIK:
             np.minimum(v, upper, out=v)
             gap = x - v
             worst = float(np.abs(gap, out=gap).max())  # the box violation; NaN stays NaN
-            if self._G.shape[0]:
-                worst = max(worst, violation(x, lower, upper, self._G, self._h))
+            if self._G.shape[0]:  # the rows' violation (the box's is in worst already)
+                worst = max(worst, float((self._G @ x - self._h).max()))
             if not worst <= self.tolerance:  # also true for NaN
                 reasons.append(f"{backend.name}: violates a limit by {worst:.3g} rad/s")
                 continue
