@@ -247,8 +247,12 @@ class ArmLoop:
             p_cmd = self.robot.data.oMf[self._tool_id].translation
             e_realised = float(np.dot(p_cmd - path.p_world[j], n_out))
             # against the controller's own correction, not the (maybe clamped) command: a
-            # safety clamp holds the arm back just like a joint limit does
-            if retract is None and abs(e_realised - controller.e) > WINDUP_TOLERANCE:
+            # safety clamp holds the arm back just like a joint limit does, and is fed back on
+            # every tick it acts (its per-tick shortfall can be far below the tolerance, which
+            # only keeps the IK's own tiny residuals from disturbing the controller)
+            if retract is None and (
+                flags & SAFETY_CLAMPED or abs(e_realised - controller.e) > WINDUP_TOLERANCE
+            ):
                 controller.realised(e_realised)
             e_prev = e_realised if retract is None else e_prev
             if sup is not None and retract is None and result is not None:
