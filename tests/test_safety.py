@@ -154,3 +154,19 @@ def test_force_limit_looks_ahead_along_the_rise():
     calm.force(0, 10.0)
     calm.force(1, 10.5)  # rising 0.5 N per tick: 13 N, below the limit
     assert not calm.tripped
+
+
+def test_aac_does_not_wind_up_while_the_approach_is_held_to_its_speed():
+    """AAC meeting the part from an approach: the soft landing clamps the correction every
+    tick, and each clamp is fed back, so the integral does not grow while the arm is held
+    (before the fix the held-up integral doubled the force: 47 N for 20 N)."""
+    config = POLISH_SCHEMA.load(
+        scenario_path("freeform"),
+        ['controller.kind="AAC"', 'path.kind="line"', "path.length=0.02", "path.dwell=0.5"],
+    )
+    loop = build(config)
+    loop.run()
+    data = loop.log.view()
+    assert loop.log.meta["status"] == "completed"
+    assert np.any(data["safety"].astype(int) & 2)  # the approach clamp acted
+    assert data["force_measured"].max() < 1.3 * config["setpoint.force"]
