@@ -1,9 +1,10 @@
 """Whole-tick timings of the polishing loop, one row per QP backend.
 
-A tick is everything in :meth:`ArmLoop.run`'s loop body: actual FK, contact, sensor, force
-controller, IK (kinematics update + QP), anti-windup read-back, servo and logging. The run is
-``freeform`` (curved part, friction, sensor noise, 1 ms) over its first pass, timed from
-inside the loop; the first ``WARMUP_TICKS`` are dropped.
+A tick is everything in :meth:`ArmLoop.run`'s loop body: actual FK, contact, sensor, safety
+supervisor, force controller, IK (kinematics update + QP with joint limits and the tool speed
+rows), anti-windup read-back, servo and logging. The run is ``freeform`` (curved part,
+friction, sensor noise, 1 ms); the ticks timed are the first ``ticks`` of its polishing phase
+(after ``WARMUP_TICKS`` of it), timed from inside the loop.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import numpy as np
 
 from ..config import scenario_path
 from ..ik.backends import available
+from ..planning import Phase
 from .arm_settings import POLISH_SCHEMA
 from .scenario import build
 
@@ -32,7 +34,9 @@ def _time_solver(solver: str, ticks: int) -> dict[str, Any]:
     config = POLISH_SCHEMA.load(scenario_path(BENCHMARK_SCENARIO), [f'ik.solver="{solver}"'])
     loop = build(config)
     stamps = np.zeros(loop.ticks + 1)
-    stop = min(loop.ticks, ticks + WARMUP_TICKS)
+    first = int(np.flatnonzero(np.asarray(loop.path.phase) == int(Phase.POLISH))[0])
+    start = first + WARMUP_TICKS
+    stop = min(loop.ticks, start + ticks)
 
     def on_tick(k: int, _arrays: dict) -> None:
         stamps[k + 1] = time.perf_counter()
@@ -44,7 +48,7 @@ def _time_solver(solver: str, ticks: int) -> dict[str, Any]:
         loop.run(on_tick=on_tick)
     except StopIteration:
         pass
-    per_tick = np.diff(stamps[: stop + 1])[WARMUP_TICKS:] * 1e6
+    per_tick = np.diff(stamps[: stop + 1])[start:] * 1e6
     return {
         "solver": solver,
         "median_us": float(np.median(per_tick)),
