@@ -46,13 +46,14 @@ from .safety import RETRACT_STATUSES, Supervisor
 from .sensor import ForceTorqueSensor, pressing_force
 from .servo import JointServo
 
-__all__ = ["ArmLoop", "LOG_CHANNELS", "WINDUP_TOLERANCE"]
+__all__ = ["ArmLoop", "LOG_CHANNELS", "WINDUP_TOLERANCE", "log_channels"]
 
 #: A commanded correction that the IK realises to within this distance [m] is taken as
 #: realised; beyond it a limit is holding the arm back and the controller is told (step 6).
 WINDUP_TOLERANCE = 1e-4
 
-#: Per-tick channels of the log: name -> (shape per tick, unit).
+#: Per-tick channels of the log: name -> (shape per tick, unit); the joint channels ("q",
+#: "q_cmd", "v_cmd") get the robot's number of joints (see :func:`log_channels`).
 LOG_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
     "t": ((), "s"),
     "phase": ((), ""),
@@ -75,10 +76,21 @@ LOG_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
     "safety": ((), ""),
 }
 
+_JOINT_CHANNELS = ("q", "q_cmd", "v_cmd")
+
+
+def log_channels(nv: int) -> dict[str, tuple[tuple[int, ...], str]]:
+    """Return :data:`LOG_CHANNELS` with the joint channels sized for ``nv`` joints."""
+    return {
+        name: ((nv,), unit) if name in _JOINT_CHANNELS else (shape, unit)
+        for name, (shape, unit) in LOG_CHANNELS.items()
+    }
+
+
 #: Bits of the ``safety`` channel: what the supervisor did at a tick.
 SAFETY_HELD_READING = 1  # a bad sensor reading was replaced by the last good one
 SAFETY_CLAMPED = 2  # the correction was clamped (limit or re-approach speed)
-SAFETY_REAPPROACH = 4  # contact lost: re-approaching at the limited speed
+SAFETY_REAPPROACH = 4  # out of contact (before the first touch, or lost): approach limited
 SAFETY_RETRACT = 8  # retracting after an abort
 
 
@@ -121,7 +133,7 @@ class ArmLoop:
 
     def __post_init__(self) -> None:
         self.ticks = len(self.path.t)
-        self.log = TickLog(self.ticks, LOG_CHANNELS)
+        self.log = TickLog(self.ticks, log_channels(self.robot.nv))
         model = self.robot.model
         self._actual = model.createData()  # FK of the actual joints, separate from the IK's
         self._tool_id = self.robot.frame_id(self.tool_frame)
