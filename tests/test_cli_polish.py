@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from fr5_admittance.cli import main
 from fr5_admittance.sim.log import load_log
 
@@ -70,3 +72,24 @@ def test_a_path_out_of_reach_midway_names_its_first_bad_waypoint(tmp_path, capsy
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2
     assert len(err) == 1 and "unreachable waypoint: tick" in err[0]
+
+
+def test_a_run_that_fails_midway_still_saves_its_ticks(tmp_path, monkeypatch):
+    from fr5_admittance.commands.polish import run_polish
+    from fr5_admittance.sim.arm import ArmLoop
+
+    run = ArmLoop.run
+
+    def failing(self, progress=None, on_tick=None):
+        def tick(k, arrays):
+            if k == 50:
+                raise ZeroDivisionError("injected")
+
+        return run(self, progress, tick)
+
+    monkeypatch.setattr(ArmLoop, "run", failing)
+    with pytest.raises(RuntimeError, match="saved in"):
+        run_polish("fr5-experiment", ("path.length=0.01",), out=tmp_path, quiet=True)
+    channels, meta = load_log(tmp_path / "fr5-experiment-TDAAC" / "log.npz")
+    assert len(channels["t"]) == 51
+    assert meta["status"] == "failed" and meta["reason"] == "injected"

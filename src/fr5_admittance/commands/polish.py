@@ -25,6 +25,7 @@ from .._progress import ProgressBar
 from ..analysis.arm_plots import write_run_plots
 from ..config import scenario_names, scenario_path
 from ..control import CONTROLLER_KINDS
+from ..errors import Fr5AdmittanceError
 from ..sim.arm_settings import POLISH_SCHEMA
 from ..sim.safety import EXIT_CODES
 from ..sim.scenario import build, summarise
@@ -66,13 +67,18 @@ def run_polish(
     bar = ProgressBar(f"polish {name} {kind}", enabled=not quiet)
     start = time.perf_counter()
     interrupted = False
+    failure: Exception | None = None
     try:
         loop.run(progress=bar, on_tick=live)
     except KeyboardInterrupt:
         interrupted = True
+    except Exception as error:  # keep the ticks run so far, then report it (below)
+        failure = error
     elapsed = time.perf_counter() - start
     if interrupted:
         loop.log.meta.update(status="interrupted", status_tick=loop.log.count)
+    if failure is not None:
+        loop.log.meta.update(status="failed", status_tick=loop.log.count, reason=str(failure))
     status = loop.log.meta.get("status", "completed")
     bar.close(status)
     loop.log.meta.update(scenario=name, controller=kind, settings=config.as_nested())
@@ -101,6 +107,11 @@ def run_polish(
     summary["files"] = {k: str(v) for k, v in files.items()}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     summary["files"]["summary"] = str(out / "summary.json")
+    if failure is not None:
+        saved = f"the ticks run so far are saved in {npz}"
+        if isinstance(failure, Fr5AdmittanceError):
+            raise type(failure)(f"{failure} (at tick {loop.log.count}; {saved})") from failure
+        raise RuntimeError(f"the run failed at tick {loop.log.count}; {saved}") from failure
     if interrupted:
         raise KeyboardInterrupt(
             f"interrupted at tick {loop.log.count} of {loop.ticks}; the ticks run so far are "
