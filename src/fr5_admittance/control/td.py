@@ -37,6 +37,19 @@ def _sign(x: float) -> float:
     return float(int(x > 0.0) - int(x < 0.0))
 
 
+def _synthesis(x1: float, x2: float, r: float, h: float) -> tuple[float, float, float, float]:
+    """Return ``(a, y, d, d0)`` of Han's synthesis, shared by the correct and printed forms."""
+    d = r * h
+    d0 = h * d
+    y = x1 + h * x2
+    if abs(y) > d0:
+        a0 = math.sqrt(d * d + 8.0 * r * abs(y))
+        a = x2 + 0.5 * (a0 - d) * _sign(y)
+    else:
+        a = x2 + y / h
+    return a, y, d, d0
+
+
 def fhan(x1: float, x2: float, r: float, h: float) -> float:
     """Han's discrete time-optimal synthesis function (the correct form, not the paper's eq. 10).
 
@@ -52,14 +65,7 @@ def fhan(x1: float, x2: float, r: float, h: float) -> float:
     Returns:
         The acceleration command [N/s^2], within ``[-r, r]``.
     """
-    d = r * h
-    d0 = h * d
-    y = x1 + h * x2
-    if abs(y) > d0:
-        a0 = math.sqrt(d * d + 8.0 * r * abs(y))
-        a = x2 + 0.5 * (a0 - d) * _sign(y)
-    else:
-        a = x2 + y / h
+    a, _, d, _ = _synthesis(x1, x2, r, h)
     if abs(a) > d:
         return -r * _sign(a)
     return -r * a / d
@@ -80,14 +86,7 @@ def fhan_printed(x1: float, x2: float, r: float, h: float) -> float:
     Returns:
         The misprinted acceleration command [N/s^2].
     """
-    d = r * h
-    d0 = h * d
-    y = x1 + h * x2
-    if abs(y) > d0:
-        a0 = math.sqrt(d * d + 8.0 * r * abs(y))
-        a = x2 + 0.5 * (a0 - d) * _sign(y)
-    else:
-        a = x2 + y / h
+    a, y, d, d0 = _synthesis(x1, x2, r, h)
     if abs(a) > d0:
         return -r * _sign(y)
     return -r * a / d
