@@ -86,10 +86,15 @@ def test_speed_limit_rows_bound_the_tool_velocity():
     robot = load_robot("fr5", tool=True)
     limit = CartesianSpeedLimit(robot, "tool_tip", 0.1)
     rows = limit.constraint(robot, DT)
-    assert rows.G.shape == (6, robot.nv) == (limit.constraint_rows, robot.nv)
-    v = np.linalg.pinv(rows.G[:3]) @ np.array([0.3, 0.0, 0.0])
-    assert np.max(rows.G @ v - rows.h) > 0.0  # 0.3 m/s along x is cut
-    assert np.all(rows.G @ np.zeros(robot.nv) <= rows.h)
+    # three two-sided rows: -0.1 <= J_lin v <= 0.1
+    assert rows.G.shape == (3, robot.nv) == (limit.constraint_rows, robot.nv)
+    np.testing.assert_array_equal(rows.h, [0.1] * 3)
+    np.testing.assert_array_equal(rows.lower, [-0.1] * 3)
+    G, h = rows.one_sided()
+    for direction in (1.0, -1.0):
+        v = np.linalg.pinv(rows.G) @ np.array([0.3 * direction, 0.0, 0.0])
+        assert np.max(G @ v - h) > 0.0  # 0.3 m/s along +x or -x is cut
+    assert np.all(G @ np.zeros(robot.nv) <= h)
 
 
 def _run(extra):

@@ -1,7 +1,8 @@
 """Persistent QP backends for :class:`~fr5_admittance.ik.solver.DiffIK`.
 
-Each backend solves ``min 1/2 v^T H v + c^T v  s.t.  lower <= v <= upper, G v <= h`` for a
-fixed size (``nv`` variables, ``m`` general rows), keeping the solver alive between control
+Each backend solves ``min 1/2 v^T H v + c^T v  s.t.  lower <= [v; G v] <= upper`` for a
+fixed size (``nv`` variables, ``m`` general rows; ``lower`` and ``upper`` stack the box on
+``v`` and the rows' bounds, daqp's own convention), keeping the solver alive between control
 periods: OSQP is set up once with a fixed sparsity (dense upper-triangular ``P``, ``A`` = the
 identity stacked on ``G``) and then only updated and warm-started; proxsuite's dense proxqp
 is initialised once and updated with warm start; daqp is a single C call; any other qpsolvers
@@ -19,6 +20,7 @@ import qpsolvers
 import scipy.sparse as sparse
 
 from ..errors import InvalidParameter
+from .problem import one_sided_rows
 from .settings import PROXQP_EPS, SOLVER_SETTINGS
 
 __all__ = [
@@ -34,8 +36,6 @@ __all__ = [
 
 #: Methods of OSQP's extension solver object that the fast path calls.
 _OSQP_RAW_API = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
-#: daqp's "minus infinity" for one-sided rows (daqp treats |b| >= 1e30 as unbounded).
-DAQP_INFINITY = 1e30
 
 
 class BackendResult(NamedTuple):
@@ -51,7 +51,7 @@ class Backend(abc.ABC):
 
     Args:
         nv: number of variables.
-        m: number of general rows ``G v <= h`` (0 for a pure box).
+        m: number of general rows ``l <= G v <= u`` (0 for a pure box).
         settings: backend keyword settings over our defaults.
     """
 
@@ -67,19 +67,18 @@ class Backend(abc.ABC):
         self,
         H: np.ndarray,
         c: np.ndarray,
+        G: np.ndarray,
         lower: np.ndarray,
         upper: np.ndarray,
-        G: np.ndarray,
-        h: np.ndarray,
     ) -> BackendResult:
-        """Solve the QP; ``G`` is ``m x nv`` and ``h`` length ``m`` (both empty when m = 0)."""
+        """Solve the QP; ``G`` is ``m x nv``, ``lower`` and ``upper`` have ``nv + m`` entries.
+
+        A missing bound is a large finite number (:data:`~fr5_admittance.ik.problem.
+        UNBOUNDED_VELOCITY`), never an infinity.
+        """
 
     def reset(self) -> None:  # noqa: B027 - stateless backends need no reset
         """Drop warm-start information (the next solve starts cold)."""
-
-
-#: OSQP treats bounds beyond this magnitude as infinite (its OSQP_INFTY).
-OSQP_INFINITY = 1e30
 
 
 class OsqpBackend(Backend):
@@ -97,18 +96,16 @@ class OsqpBackend(Backend):
         rows, cols = np.triu_indices(nv)
         order = np.lexsort((rows, cols))  # CSC: column by column, rows ascending
         self._p_rows, self._p_cols = rows[order], cols[order]
+        # H.take(_p_flat) gathers P's data: cheaper than H[rows, cols]
+        self._p_flat = self._p_rows * nv + self._p_cols
         self._Ax = np.zeros((nv, 1 + m))  # column j of A = [e_j; G[:, j]]
         self._Ax[:, 0] = 1.0
-        # OSQP's own infinity, not np.inf: the raw extension object (below) does not clip
-        # infinite bounds as the Python wrapper does, and with -inf in l every solve after
-        # the first one stops at the iteration limit.
-        self._l = np.full(nv + m, -OSQP_INFINITY)
-        self._u = np.full(nv + m, OSQP_INFINITY)
+        self._G_columns = self._Ax[:, 1:]  # G.T lands here
         self._solver = None
         self._raw = None
         self._solved = osqp.SolverStatus.OSQP_SOLVED
 
-    def _setup(self, Px: np.ndarray, c: np.ndarray) -> None:
+    def _setup(self, Px: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
         nv, m = self.nv, self.m
         # Built directly in CSC so the data order is exactly that of Px and self._Ax.
         P = sparse.csc_matrix(
@@ -120,7 +117,7 @@ class OsqpBackend(Backend):
             shape=(nv + m, nv),
         )
         solver = self._osqp_module.OSQP()
-        solver.setup(P, c, A, self._l, self._u, **self.settings)
+        solver.setup(P, c, A, lower, upper, **self.settings)
         self._solver = solver
         # The Python wrapper's update() and solve() cost ~35 us per call in bookkeeping
         # (bounds re-clipping, derivative caches, an info namespace); the extension object it
@@ -128,25 +125,21 @@ class OsqpBackend(Backend):
         raw = getattr(solver, "_solver", None)
         self._raw = raw if all(hasattr(raw, k) for k in _OSQP_RAW_API) else None
 
-    def solve(self, H, c, lower, upper, G, h) -> BackendResult:
+    def solve(self, H, c, G, lower, upper) -> BackendResult:
         """Update the persistent OSQP problem and solve it, warm-started."""
-        nv = self.nv
-        Px = H[self._p_rows, self._p_cols]
-        self._l[:nv] = lower
-        self._u[:nv] = upper
+        Px = H.take(self._p_flat)
         if self.m:
-            self._Ax[:, 1:] = G.T
-            self._u[nv:] = h
+            np.copyto(self._G_columns, G.T)
         Ax = self._Ax.ravel() if self.m else None
         if self._solver is None:
-            self._setup(Px, c)
+            self._setup(Px, c, lower, upper)
         elif self._raw is not None:
-            self._raw.update_data_vec(q=c, l=self._l, u=self._u)
+            self._raw.update_data_vec(q=c, l=lower, u=upper)
             self._raw.update_data_mat(P_x=Px, P_i=None, A_x=Ax, A_i=None)
         elif self.m:
-            self._solver.update(Px=Px, q=c, l=self._l, u=self._u, Ax=Ax)
+            self._solver.update(Px=Px, q=c, l=lower, u=upper, Ax=Ax)
         else:
-            self._solver.update(Px=Px, q=c, l=self._l, u=self._u)
+            self._solver.update(Px=Px, q=c, l=lower, u=upper)
         if self._raw is not None:
             self._raw.solve()
             info, x = self._raw.info, self._raw.solution.x
@@ -172,29 +165,32 @@ class ProxqpBackend(Backend):
 
         self._proxqp = proxqp
         self._qp = None
-        self._l = np.full(m, -np.inf)
 
-    def _init(self, H, c, lower, upper, G, h) -> None:
+    def _init(self, H, c, G, lower, upper) -> None:
         proxqp = self._proxqp
-        qp = proxqp.dense.QP(self.nv, 0, self.m, True)
+        nv = self.nv
+        qp = proxqp.dense.QP(nv, 0, self.m, True)
         qp.settings.eps_abs = float(self.settings.get("eps_abs", PROXQP_EPS))
         qp.settings.eps_rel = float(self.settings.get("eps_rel", 0.0))
         qp.settings.verbose = bool(self.settings.get("verbose", False))
-        C, c_lower, c_upper = (G, self._l, h) if self.m else (None, None, None)
-        qp.init(H, c, None, None, C, c_lower, c_upper, lower, upper)
+        C, c_lower, c_upper = (G, lower[nv:], upper[nv:]) if self.m else (None, None, None)
+        qp.init(H, c, None, None, C, c_lower, c_upper, lower[:nv], upper[:nv])
         self._qp = qp
 
     def _warm_start(self) -> None:
         # Only once a result exists: proxsuite 0.8 crashes when asked to warm-start from none.
         self._qp.settings.initial_guess = self._proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
 
-    def solve(self, H, c, lower, upper, G, h) -> BackendResult:
+    def solve(self, H, c, G, lower, upper) -> BackendResult:
         """Update the persistent proxqp problem and solve it, warm-started."""
         first = self._qp is None
+        nv = self.nv
         if first:
-            self._init(H, c, lower, upper, G, h)
+            self._init(H, c, G, lower, upper)
         elif self.m:
-            self._qp.update(H=H, g=c, C=G, l=self._l, u=h, l_box=lower, u_box=upper)
+            self._qp.update(
+                H=H, g=c, C=G, l=lower[nv:], u=upper[nv:], l_box=lower[:nv], u_box=upper[:nv]
+            )
         else:
             self._qp.update(H=H, g=c, l_box=lower, u_box=upper)
         self._qp.solve()
@@ -220,27 +216,20 @@ class DaqpBackend(Backend):
         import daqp
 
         self._daqp = daqp
-        self._bupper = np.zeros(nv + m)
-        self._blower = np.full(nv + m, -DAQP_INFINITY)
         self._sense = np.zeros(nv + m, dtype=ctypes.c_int)
-        self._A = np.zeros((m, nv))
+        self._no_rows = np.zeros((0, nv))
+        self._status: dict[int, str] = {}
 
-    def solve(self, H, c, lower, upper, G, h) -> BackendResult:
-        """Solve with daqp (box rows first, then ``G`` rows)."""
-        nv = self.nv
-        self._bupper[:nv] = upper
-        self._blower[:nv] = lower
-        if self.m:
-            self._A[:] = G
-            self._bupper[nv:] = h
-        self._sense[:] = 0
+    def solve(self, H, c, G, lower, upper) -> BackendResult:
+        """Solve with daqp: its own layout (box bounds first, then the rows of ``G``)."""
+        self._sense.fill(0)  # every constraint an inequality, cold start
         x, _, exitflag, info = self._daqp.solve(
-            H, c, self._A, self._bupper, self._blower, self._sense, **self.settings
+            H, c, G if self.m else self._no_rows, upper, lower, self._sense, **self.settings
         )
-        solved = exitflag > 0
-        return BackendResult(
-            np.array(x) if solved else None, f"exitflag {exitflag}", int(info["iterations"])
-        )
+        status = self._status.get(exitflag)
+        if status is None:
+            status = self._status[exitflag] = f"exitflag {exitflag}"
+        return BackendResult(x if exitflag > 0 else None, status, int(info["iterations"]))
 
 
 class QpsolversBackend(Backend):
@@ -252,10 +241,11 @@ class QpsolversBackend(Backend):
         self.name = name
         super().__init__(nv, m, settings)
 
-    def solve(self, H, c, lower, upper, G, h) -> BackendResult:
-        """Build a ``qpsolvers.Problem`` and solve it."""
-        G_, h_ = (G, h) if self.m else (None, None)
-        problem = qpsolvers.Problem(H, c, G_, h_, lb=lower, ub=upper)
+    def solve(self, H, c, G, lower, upper) -> BackendResult:
+        """Build a ``qpsolvers.Problem`` (two-sided rows as two one-sided ones) and solve it."""
+        nv = self.nv
+        G_, h_ = one_sided_rows(G, lower[nv:], upper[nv:]) if self.m else (None, None)
+        problem = qpsolvers.Problem(H, c, G_, h_, lb=lower[:nv], ub=upper[:nv])
         solution = qpsolvers.solve_problem(problem, solver=self.name, **self.settings)
         found = solution.found and solution.x is not None
         return BackendResult(

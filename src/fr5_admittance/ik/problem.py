@@ -26,6 +26,7 @@ __all__ = [
     "UNBOUNDED_VELOCITY",
     "build_ik",
     "intersect",
+    "one_sided_rows",
     "sum_objectives",
     "stack_constraints",
     "velocity_bounds",
@@ -56,12 +57,13 @@ def intersect(lower: np.ndarray, upper: np.ndarray, box: Bounds) -> None:
     the point of the current box nearest to ``box``. So the result is never empty if the
     current box is not, and intersecting in priority order is deterministic.
     """
-    # clip(x, lower, upper) written as min(max(x, lower), upper): np.clip costs 4x more here.
-    new_upper = np.maximum(box.upper, lower)
-    np.minimum(new_upper, upper, out=new_upper)
+    # In place, no temporary: new upper = clamp(box.upper) = max(min(box.upper, upper), lower)
+    # (lower <= upper holds), and clamping box.lower into [lower, old upper] equals clamping
+    # it into [lower, new upper]. min/max, not np.clip: np.clip costs 4x more here.
+    np.minimum(box.upper, upper, out=upper)
+    np.maximum(upper, lower, out=upper)
     np.maximum(box.lower, lower, out=lower)
     np.minimum(lower, upper, out=lower)
-    upper[:] = new_upper
 
 
 def ordered(limits: Iterable[Limit]) -> list[Limit]:
@@ -81,12 +83,30 @@ def velocity_bounds(robot: RobotModel, limits: Iterable[Limit], dt: float) -> Bo
 
 
 def stack_constraints(robot: RobotModel, limits: Iterable[Limit], dt: float) -> Constraint:
-    """Return the limits' general rows stacked into one ``Constraint(G, h)`` (maybe inactive)."""
+    """Return the limits' rows stacked into one one-sided ``Constraint(G, h)`` (maybe inactive).
+
+    Two-sided rows ``l <= G v <= h`` become the two rows ``G v <= h`` and ``-G v <= -l``: the
+    form ``qpsolvers.Problem`` takes.
+    """
     rows = [limit.constraint(robot, dt) for limit in limits]
-    rows = [row for row in rows if not row.inactive]
+    rows = [row.one_sided() for row in rows if not row.inactive]
     if not rows:
         return Constraint()
-    return Constraint(np.vstack([row.G for row in rows]), np.concatenate([row.h for row in rows]))
+    return Constraint(np.vstack([G for G, _ in rows]), np.concatenate([h for _, h in rows]))
+
+
+def one_sided_rows(
+    G: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Return rows ``lower <= G v <= upper`` as ``G' v <= h'`` (``None, None`` if none bind).
+
+    A bound at or beyond :data:`UNBOUNDED_VELOCITY` is no bound and gives no row.
+    """
+    up = upper < UNBOUNDED_VELOCITY
+    down = lower > -UNBOUNDED_VELOCITY
+    if not (up.any() or down.any()):
+        return None, None
+    return np.vstack((G[up], -G[down])), np.concatenate((upper[up], -lower[down]))
 
 
 def build_ik(

@@ -9,6 +9,7 @@ limits hold exactly, and lets stateful limits record the answer.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -20,9 +21,10 @@ from ..errors import InvalidParameter, NoSolutionFound
 from ..robot import RobotModel
 from .backends import Backend, make_backend
 from .limits import Limit
-from .problem import UNBOUNDED_VELOCITY, intersect, ordered
+from .problem import UNBOUNDED_VELOCITY, intersect, one_sided_rows, ordered
 from .settings import DEFAULT_SOLVER, VIOLATION_TOLERANCE
 from .tasks import Task
+from .types import ObjectiveSum
 
 __all__ = ["DiffIK", "IKResult"]
 
@@ -82,17 +84,45 @@ class DiffIK:
         self.tolerance = non_negative("tolerance", tolerance, "rad/s")
         nv = robot.nv
         self._box_limits = ordered(self.limits)
+        # two boxes that both contain v = 0 always overlap: intersect them with a plain
+        # max/min (the same numbers as intersect(), half the work)
+        self._box_plan = []
+        resting = True
+        for limit in self._box_limits:
+            resting = resting and limit.admits_rest
+            self._box_plan.append((limit, resting))
         self._row_limits = [limit for limit in self.limits if limit.constraint_rows > 0]
         m = sum(limit.constraint_rows for limit in self._row_limits)
+        self._stateful = [limit for limit in self.limits if type(limit).record is not Limit.record]
         self._backends: list[Backend] = [make_backend(solver, nv, m, settings)]
         if fallback is not None:
             self._backends.append(make_backend(fallback, nv, m))
-        self._H = np.zeros((nv, nv))
-        self._c = np.zeros(nv)
-        self._lower = np.zeros(nv)
-        self._upper = np.zeros(nv)
-        self._G = np.zeros((m, nv))
-        self._h = np.zeros(m)
+        self._objective = ObjectiveSum(nv)
+        # A = [I; G] and its bounds stacked: lower <= A v <= upper. The box and the rows are
+        # views of these, so the backends get one layout and the check is one product.
+        self._A = np.zeros((nv + m, nv))
+        self._A[:nv] = np.eye(nv)
+        self._G = self._A[nv:]
+        self._bounds_lower = np.zeros(nv + m)
+        self._bounds_upper = np.zeros(nv + m)
+        self._lower = self._bounds_lower[:nv]
+        self._upper = self._bounds_upper[:nv]
+        self._row_views = []
+        row = 0
+        for limit in self._row_limits:
+            rows = slice(row, row + limit.constraint_rows)
+            self._row_views.append(
+                (
+                    limit,
+                    self._G[rows],
+                    self._bounds_lower[nv:][rows],
+                    self._bounds_upper[nv:][rows],
+                )
+            )
+            row = rows.stop
+        self._Av = np.zeros(nv + m)
+        self._excess = np.zeros(nv + m)
+        self._shortfall = np.zeros(nv + m)
 
     @property
     def solver(self) -> str:
@@ -101,20 +131,13 @@ class DiffIK:
 
     def _assemble(self) -> None:
         robot, dt = self.robot, self.dt
-        first = self.tasks[0].objective(robot, dt)
-        if len(self.tasks) == 1:  # use the task's fresh arrays as they are
-            self._H, self._c = first.H, first.c
-        else:
-            H, c = self._H, self._c
-            np.copyto(H, first.H)
-            np.copyto(c, first.c)
-            for task in self.tasks[1:]:
-                term = task.objective(robot, dt)
-                H += term.H
-                c += term.c
+        total = self._objective
+        total.clear()
+        for task in self.tasks:
+            task.add_to(robot, dt, total)
         lower, upper = self._lower, self._upper
         fresh = True
-        for limit in self._box_limits:
+        for limit, resting in self._box_plan:
             box = limit.bounds(robot, dt)
             if box is None:
                 continue
@@ -122,29 +145,37 @@ class DiffIK:
                 np.maximum(box.lower, -UNBOUNDED_VELOCITY, out=lower)
                 np.minimum(box.upper, UNBOUNDED_VELOCITY, out=upper)
                 fresh = False
+            elif resting:
+                np.maximum(lower, box.lower, out=lower)
+                np.minimum(upper, box.upper, out=upper)
             else:
                 intersect(lower, upper, box)
         if fresh:
             lower.fill(-UNBOUNDED_VELOCITY)
             upper.fill(UNBOUNDED_VELOCITY)
-        row = 0
-        for limit in self._row_limits:
-            rows = limit.constraint_rows
-            block = limit.constraint(robot, dt)
-            if block.inactive:  # keep the fixed shape: a zero row that never binds
-                self._G[row : row + rows] = 0.0
-                self._h[row : row + rows] = UNBOUNDED_VELOCITY
-            else:
-                self._G[row : row + rows] = block.G
-                self._h[row : row + rows] = block.h
-            row += rows
+        for limit, G, row_lower, row_upper in self._row_views:
+            limit.write_rows(robot, dt, G, row_lower, row_upper, UNBOUNDED_VELOCITY)
 
     def problem(self) -> qpsolvers.Problem:
-        """Return the QP of the last assembly as a ``qpsolvers.Problem`` (copies)."""
-        G, h = (self._G.copy(), self._h.copy()) if self._G.shape[0] else (None, None)
+        """Return the QP of the last assembly as a ``qpsolvers.Problem`` (copies).
+
+        The rows ``l <= G v <= u`` appear as ``G v <= u`` and ``-G v <= -l`` (bounded ones).
+        """
+        nv = self.robot.nv
+        G, h = one_sided_rows(self._G, self._bounds_lower[nv:], self._bounds_upper[nv:])
+        total = self._objective
         return qpsolvers.Problem(
-            self._H.copy(), self._c.copy(), G, h, lb=self._lower.copy(), ub=self._upper.copy()
+            total.H.copy(), total.c.copy(), G, h, lb=self._lower.copy(), ub=self._upper.copy()
         )
+
+    def _violation(self, x: np.ndarray) -> float:
+        """Largest violation of ``lower <= A x <= upper`` (NaN or inf if ``x`` is not finite)."""
+        Av = np.dot(self._A, x, out=self._Av)
+        excess = np.subtract(Av, self._bounds_upper, out=self._excess)
+        np.maximum(excess, np.subtract(self._bounds_lower, Av, out=self._shortfall), out=excess)
+        values = excess.tolist()
+        total = sum(values)  # NaN or inf if any entry is: max() alone can miss a NaN
+        return max(values) if math.isfinite(total) else total
 
     def step(self, q: np.ndarray | None = None) -> IKResult:
         """Solve one period: update kinematics at ``q`` [rad] (if given), return the velocity.
@@ -155,24 +186,22 @@ class DiffIK:
         if q is not None:
             self.robot.update(q)
         self._assemble()
+        H, c = self._objective.H, self._objective.c
         lower, upper = self._lower, self._upper
         reasons = []
         for backend in self._backends:
-            result = backend.solve(self._H, self._c, lower, upper, self._G, self._h)
-            if result.x is None:
+            result = backend.solve(H, c, self._G, self._bounds_lower, self._bounds_upper)
+            x = result.x
+            if x is None:
                 reasons.append(f"{backend.name}: {result.status}")
                 continue
-            x = result.x
-            v = np.maximum(x, lower)  # clip: limits hold exactly from here on
-            np.minimum(v, upper, out=v)
-            gap = x - v
-            worst = float(np.abs(gap, out=gap).max())  # the box violation; NaN stays NaN
-            if self._G.shape[0]:  # the rows' violation (the box's is in worst already)
-                worst = max(worst, float((self._G @ x - self._h).max()))
+            worst = max(self._violation(x), 0.0)
             if not worst <= self.tolerance:  # also true for NaN
                 reasons.append(f"{backend.name}: violates a limit by {worst:.3g} rad/s")
                 continue
-            for limit in self.limits:
+            v = np.maximum(x, lower)  # clip: limits hold exactly from here on
+            np.minimum(v, upper, out=v)
+            for limit in self._stateful:
                 limit.record(v)
             return IKResult(v, v * self.dt, result.status, backend.name, result.iterations, worst)
         raise NoSolutionFound(self.solver, self.problem(), "; ".join(reasons))

@@ -11,7 +11,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["Bounds", "Constraint", "Objective"]
+__all__ = ["Bounds", "Constraint", "Objective", "ObjectiveSum"]
 
 
 class Objective(NamedTuple):
@@ -30,21 +30,57 @@ class Objective(NamedTuple):
         return float(0.5 * v @ self.H @ v + self.c @ v)
 
 
+class ObjectiveSum:
+    """Preallocated ``H``, ``c`` that tasks add their objectives into, in place.
+
+    The per-tick path of :class:`~fr5_admittance.ik.solver.DiffIK`: each task's
+    :meth:`~fr5_admittance.ik.tasks.Task.add_to` adds its terms here, so summing the tasks
+    allocates nothing. ``diagonal`` is a writable view of ``H``'s diagonal (damping terms).
+
+    Args:
+        nv: number of joint velocities.
+    """
+
+    def __init__(self, nv: int) -> None:
+        self.H = np.zeros((nv, nv))
+        self.c = np.zeros(nv)
+        self.diagonal = self.H.ravel()[:: nv + 1]
+
+    def clear(self) -> None:
+        """Reset ``H`` and ``c`` to zero."""
+        self.H.fill(0.0)
+        self.c.fill(0.0)
+
+    def objective(self) -> Objective:
+        """Return the sum so far as an :class:`Objective` (views of the buffers, no copy)."""
+        return Objective(self.H, self.c)
+
+
 class Constraint(NamedTuple):
-    """Inequality rows ``G v <= h`` on the joint velocity ``v`` [rad/s].
+    """Inequality rows ``lower <= G v <= h`` on the joint velocity ``v`` [rad/s].
 
     Attributes:
         G: ``m x nv`` matrix, or ``None`` when the constraint is inactive.
-        h: length-``m`` vector, or ``None`` when the constraint is inactive.
+        h: upper bounds, length ``m``, or ``None`` when the constraint is inactive.
+        lower: lower bounds, length ``m``; ``None`` for one-sided rows ``G v <= h``. A
+            two-sided row is one row for the backends that take ``l <= G v <= u`` (OSQP,
+            proxqp, daqp) instead of two.
     """
 
     G: np.ndarray | None = None
     h: np.ndarray | None = None
+    lower: np.ndarray | None = None
 
     @property
     def inactive(self) -> bool:
         """True when the constraint contributes no rows."""
         return self.G is None or self.h is None or self.G.shape[0] == 0
+
+    def one_sided(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(G', h')`` with ``G' v <= h'`` equivalent (two-sided rows become two)."""
+        if self.lower is None:
+            return self.G, self.h
+        return np.vstack((self.G, -self.G)), np.concatenate((self.h, -self.lower))
 
 
 class Bounds(NamedTuple):

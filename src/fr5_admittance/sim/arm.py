@@ -55,6 +55,7 @@ WINDUP_TOLERANCE = 1e-4
 #: Per-tick channels of the log: name -> (shape per tick, unit); the joint channels ("q",
 #: "q_cmd", "v_cmd") get the robot's number of joints (see :func:`log_channels`).
 LOG_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
+    # scalars, in the order the loop writes them (one slice assignment per tick)
     "t": ((), "s"),
     "phase": ((), ""),
     "force_desired": ((), "N"),
@@ -63,18 +64,22 @@ LOG_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
     "force_raw": ((), "N"),
     "force_tool": ((), "N"),
     "force_normal": ((), "N"),
-    "force_world": ((3,), "N"),
     "stiffness": ((), "N/m"),
     "correction": ((), "m"),
     "correction_realised": ((), "m"),
-    "p_tip": ((3,), "m"),
+    "ik_us": ((), "us"),
+    "safety": ((), ""),
+    # the plan, known before the run
     "p_tip_planned": ((3,), "m"),
+    # vectors, in the order the loop writes them (one concatenation per tick)
+    "force_world": ((3,), "N"),
+    "p_tip": ((3,), "m"),
     "q": ((6,), "rad"),
     "q_cmd": ((6,), "rad"),
     "v_cmd": ((6,), "rad/s"),
-    "ik_us": ((), "us"),
-    "safety": ((), ""),
 }
+_SCALAR_CHANNELS = tuple(LOG_CHANNELS)[:13]
+_VECTOR_CHANNELS = tuple(LOG_CHANNELS)[14:]
 
 _JOINT_CHANNELS = ("q", "q_cmd", "v_cmd")
 
@@ -134,20 +139,35 @@ class ArmLoop:
     def __post_init__(self) -> None:
         self.ticks = len(self.path.t)
         self.log = TickLog(self.ticks, log_channels(self.robot.nv))
+        columns = self.log.columns
+        self._scalar_columns = slice(
+            columns[_SCALAR_CHANNELS[0]].start, columns[_SCALAR_CHANNELS[-1]].stop
+        )
+        self._vector_columns = slice(
+            columns[_VECTOR_CHANNELS[0]].start, columns[_VECTOR_CHANNELS[-1]].stop
+        )
         model = self.robot.model
         self._actual = model.createData()  # FK of the actual joints, separate from the IK's
         self._tool_id = self.robot.frame_id(self.tool_frame)
         self._sensor_id = self.robot.frame_id(self.sensor_frame)
         # the force loop presses with the set force in the in-contact phases, else with 0 N
         pressing = np.isin(self.path.phase, [int(p) for p in IN_CONTACT_PHASES])
-        self._f_desired = np.where(pressing, self.force, 0.0)
+        self._f_desired = np.where(pressing, self.force, 0.0).tolist()
+        # per-tick lookups prepared once: the outward normal of the planned surface (minus
+        # the tool z axis) and the planned points, as arrays and as Python floats
+        self._R_world_tool = np.ascontiguousarray(self.path.R_world_tool)
+        self._p_world = np.ascontiguousarray(self.path.p_world, dtype=float)
+        self._n_out = np.ascontiguousarray(-self._R_world_tool[:, :, 2])
+        self._p_world_floats = self._p_world.tolist()
+        self._n_out_floats = self._n_out.tolist()
+        self._phase = np.asarray(self.path.phase).tolist()
 
-    def _actual_frames(self, q: np.ndarray) -> tuple[pin.SE3, pin.SE3]:
+    def _actual_frames(self, q: np.ndarray) -> None:
+        """Forward kinematics of the actual joints: refreshes the tool and sensor poses."""
         model, data = self.robot.model, self._actual
         pin.forwardKinematics(model, data, q)
-        tool = pin.updateFramePlacement(model, data, self._tool_id)
-        sensor = pin.updateFramePlacement(model, data, self._sensor_id)
-        return tool, sensor
+        pin.updateFramePlacement(model, data, self._tool_id)
+        pin.updateFramePlacement(model, data, self._sensor_id)
 
     def run(
         self,
@@ -160,8 +180,10 @@ class ArmLoop:
             progress: called as ``progress(tick, ticks)`` about every 1 % of the run.
             on_tick: called as ``on_tick(tick, values)`` after each tick (live view).
         """
-        path, dt, log = self.path, self.dt, self.log
-        arrays = log.arrays
+        dt, log = self.dt, self.log
+        ticks = self.ticks
+        table = log.table
+        scalar_columns, vector_columns = self._scalar_columns, self._vector_columns
         controller, sensor, servo, ik, task = (
             self.controller,
             self.sensor,
@@ -170,36 +192,54 @@ class ArmLoop:
             self.frame_task,
         )
         contact, sup = self.contact, self.supervisor
+        robot = self.robot
+        f_desired_at, phase_at = self._f_desired, self._phase
+        R_world_tool, p_world, n_out_at = self._R_world_tool, self._p_world, self._n_out
+        p_world_floats, n_out_floats = self._p_world_floats, self._n_out_floats
         controller.reset()
         if sup is not None:
             sup.reset()
         q_cmd = self.q0.copy()
         servo.reset(q_cmd)
         q = q_cmd.copy()
-        self.robot.update(q_cmd)
-        tool, _ = self._actual_frames(q)
-        p_prev = tool.translation.copy()
-        every = max(1, self.ticks // 100)
-        T_target = pin.SE3.Identity()
+        robot.update(q_cmd)
+        # Live views into the kinematics data (pinocchio hands out its own memory): every
+        # FK below refreshes them, so they are read, never kept. The data objects outlive
+        # the run (self._actual; the IK's robot.data is not rebuilt while it runs).
+        self._actual_frames(q)
+        tool_pose = self._actual.oMf[self._tool_id]
+        sensor_pose = self._actual.oMf[self._sensor_id]
+        p_tip, R_tool_actual = tool_pose.translation, tool_pose.rotation
+        p_sensor, R_sensor = sensor_pose.translation, sensor_pose.rotation
+        p_cmd = robot.data.oMf[self._tool_id].translation
+        p_prev = p_tip.copy()
+        v_tip = np.zeros(3)
+        target = np.zeros(3)
+        inv_dt = 1.0 / dt
+        log.table[:, log.columns["p_tip_planned"]] = p_world  # the plan, known up front
+        every = max(1, ticks // 100)
+        T_target = pin.SE3(R_world_tool[0], p_world[0])
+        task.set_target(T_target)
         e_prev = 0.0
         retract = None  # (path index, correction, normal) held while retracting
         lift = 0.0
         retract_step = 0.0 if sup is None else sup.settings.retract_speed * dt
         log.meta.update(status="completed")
-        for k in range(self.ticks):
+        v_zero = np.zeros(robot.nv)
+        for k in range(ticks):
             t = k * dt
             flags = 0
             # 1-2. actual tool, contact, sensor
-            tool, sensor_pose = self._actual_frames(q)
-            p_tip = tool.translation
-            v_tip = (p_tip - p_prev) / dt
-            p_prev = p_tip.copy()
+            self._actual_frames(q)
+            np.subtract(p_tip, p_prev, out=v_tip)
+            v_tip *= inv_dt
+            np.copyto(p_prev, p_tip)
             state = contact.wrench(t, p_tip, v_tip)
             f_world = state.force_world
-            wrench = wrench_about(f_world, p_tip, sensor_pose.translation)
-            reading = sensor.measure(wrench, sensor_pose.rotation)
+            wrench = wrench_about(f_world, p_tip, p_sensor)
+            reading = sensor.measure(wrench, R_sensor)
             f_raw = f_measured = pressing_force(reading)
-            f_desired = self._f_desired[k]
+            f_desired = f_desired_at[k]
             if sup is not None:
                 f_measured = sup.reading(k, reading, f_raw)
                 if f_measured is not f_raw:
@@ -208,8 +248,9 @@ class ArmLoop:
                     sup.force(k, f_measured)
                     sup.workspace(k, p_tip)
                     if sup.status in RETRACT_STATUSES:
-                        j = min(k + 1, self.ticks - 1)
-                        retract = (j, e_prev, -path.R_world_tool[j][:, 2])
+                        j = min(k + 1, ticks - 1)
+                        retract = (j, e_prev, n_out_at[j])
+            j = min(k + 1, ticks - 1)
             if retract is None:
                 # 3. force controller along the tool axis
                 e = controller.step(f_desired, f_measured)
@@ -227,21 +268,18 @@ class ArmLoop:
                         flags |= SAFETY_CLAMPED
                         e = e_safe
                 # 4. commanded tool pose for the next tick
-                j = min(k + 1, self.ticks - 1)
-                R_tool = path.R_world_tool[j]
-                n_out = -R_tool[:, 2]
-                phase = path.phase[k]
+                n_out = n_out_at[j]
+                phase = phase_at[k]
             else:  # retracting along the held normal after an abort
                 flags |= SAFETY_RETRACT
                 j, e_hold, n_out = retract
-                R_tool = path.R_world_tool[j]
                 lift = min(lift + retract_step, sup.settings.retract_distance)
                 e = e_hold + lift
                 f_desired = 0.0
                 phase = int(Phase.RETRACT)
-            T_target.rotation = R_tool
-            T_target.translation = path.p_world[j] + e * n_out
-            task.set_target(T_target)
+            np.multiply(n_out, e, out=target)
+            target += p_world[j]
+            task.move_target(R_world_tool[j], target)
             # 5. IK from the commanded joints (kinematics updated at the end of last tick)
             start = time.perf_counter()
             try:
@@ -254,10 +292,12 @@ class ArmLoop:
             ik_us = 1e6 * (time.perf_counter() - start)
             if result is not None:
                 q_cmd = q_cmd + result.dq
-                self.robot.update(q_cmd)
-            # 6. anti-windup on the realised correction
-            p_cmd = self.robot.data.oMf[self._tool_id].translation
-            e_realised = float(np.dot(p_cmd - path.p_world[j], n_out))
+                robot.update(q_cmd)
+            # 6. anti-windup on the realised correction (scalar arithmetic on 3-vectors)
+            cx, cy, cz = p_cmd.tolist()
+            px, py, pz = p_world_floats[j]
+            nx, ny, nz = n_out_floats[j]  # == n_out, also while retracting (j is held)
+            e_realised = (cx - px) * nx + (cy - py) * ny + (cz - pz) * nz
             # against the controller's own correction, not the (maybe clamped) command: a
             # safety clamp holds the arm back just like a joint limit does, and is fed back on
             # every tick it acts (its per-tick shortfall can be far below the tolerance, which
@@ -266,32 +306,34 @@ class ArmLoop:
                 flags & SAFETY_CLAMPED or abs(e_realised - controller.e) > WINDUP_TOLERANCE
             ):
                 controller.realised(e_realised)
-            e_prev = e_realised if retract is None else e_prev
-            if sup is not None and retract is None and result is not None:
-                gap = (p_cmd - T_target.translation).tolist()
-                sup.tracking(k, math.sqrt(gap[0] ** 2 + gap[1] ** 2 + gap[2] ** 2))
+            if retract is None:
+                e_prev = e_realised
+                if sup is not None and result is not None:
+                    gx, gy, gz = cx - px - e * nx, cy - py - e * ny, cz - pz - e * nz
+                    sup.tracking(k, math.sqrt(gx * gx + gy * gy + gz * gz))
             # log (the state this tick acted on, and the command it sent)
-            arrays["t"][k] = t
-            arrays["phase"][k] = phase
-            arrays["force_desired"][k] = f_desired
-            arrays["force_setpoint"][k] = controller.setpoint
-            arrays["force_measured"][k] = f_measured
-            arrays["force_raw"][k] = f_raw
-            arrays["force_tool"][k] = -float(np.dot(f_world, tool.rotation[:, 2]))
-            arrays["force_normal"][k] = state.normal_force
-            arrays["force_world"][k] = f_world
-            arrays["stiffness"][k] = state.stiffness
-            arrays["correction"][k] = e
-            arrays["correction_realised"][k] = e_realised
-            arrays["p_tip"][k] = p_tip
-            arrays["p_tip_planned"][k] = path.p_world[k]
-            arrays["q"][k] = q
-            arrays["q_cmd"][k] = q_cmd
-            arrays["v_cmd"][k] = 0.0 if result is None else result.v
-            arrays["ik_us"][k] = ik_us
-            arrays["safety"][k] = flags
+            table[k, scalar_columns] = (
+                t,
+                phase,
+                f_desired,
+                controller.setpoint,
+                f_measured,
+                f_raw,
+                -float(R_tool_actual[:, 2].dot(f_world)),
+                state.normal_force,
+                state.stiffness,
+                e,
+                e_realised,
+                ik_us,
+                flags,
+            )
+            np.concatenate(
+                (f_world, p_tip, q, q_cmd, v_zero if result is None else result.v),
+                out=table[k, vector_columns],
+            )
             log.count = k + 1
-            if sup is not None and sup.tripped:
+            tripped = sup is not None and sup.tripped
+            if tripped:
                 log.meta.update(
                     status=sup.status,
                     status_tick=sup.tick,
@@ -299,12 +341,12 @@ class ArmLoop:
                     reason=sup.reason,
                 )
             if on_tick is not None:
-                on_tick(k, arrays)
+                on_tick(k, log.arrays)
             # 7. servo: the actual joints of the next tick
             q = servo.step(q_cmd)
             if progress is not None and k % every == 0:
-                progress(k, self.ticks)
-            if sup is not None and sup.tripped:
+                progress(k, ticks)
+            if tripped:
                 done = retract is None or lift >= sup.settings.retract_distance
                 if done or result is None:
                     break

@@ -1,8 +1,10 @@
 """A per-tick signal log in preallocated arrays, saved atomically as ``.npz`` and ``.csv``.
 
-The loop declares its channels once (name, per-tick shape, unit), writes tick ``k`` with
-:meth:`TickLog.record`, and :meth:`TickLog.save` writes only the ticks run so far, through a
-temporary file and ``os.replace``, so an interrupted run never leaves a half-written log.
+The loop declares its channels once (name, per-tick shape, unit). Every channel is a view of
+one table with a row per tick, so a loop can write a tick's channels in a few slice
+assignments (``table[k, columns[...]]``) instead of one store per channel. :meth:`TickLog.save`
+writes only the ticks run so far, through a temporary file and ``os.replace``, so an
+interrupted run never leaves a half-written log.
 """
 
 from __future__ import annotations
@@ -25,18 +27,36 @@ _META_KEY = "meta_json"
 
 
 class TickLog:
-    """Preallocated per-tick channels.
+    """Preallocated per-tick channels, all views of one table.
 
     Args:
         capacity: number of ticks to reserve.
-        channels: ``{name: (shape_per_tick, unit)}``; ``()`` is a scalar channel.
+        channels: ``{name: (shape_per_tick, unit)}``; ``()`` is a scalar channel, ``(n,)``
+            a vector.
+
+    Attributes:
+        table: ``capacity x width`` array, a row per tick, the channels side by side in the
+            order given (NaN where nothing was written).
+        columns: ``{name: slice}``, where each channel sits in a row of ``table``.
+        arrays: ``{name: view}``, each channel as a ``(capacity, *shape)`` view of ``table``.
     """
 
     def __init__(self, capacity: int, channels: Mapping[str, tuple[tuple[int, ...], str]]) -> None:
         self.capacity = int(capacity)
         self.units = {name: unit for name, (_, unit) in channels.items()}
+        self.columns: dict[str, slice] = {}
+        start = 0
+        for name, (shape, _) in channels.items():
+            if len(shape) > 1:
+                raise Fr5AdmittanceError(f"log channel {name!r}: shape {shape} is not () or (n,)")
+            self.columns[name] = slice(start, start + (shape[0] if shape else 1))
+            start = self.columns[name].stop
+        self.table = np.full((self.capacity, start), np.nan)
         self.arrays = {
-            name: np.full((self.capacity, *shape), np.nan) for name, (shape, _) in channels.items()
+            name: self.table[:, self.columns[name]]
+            if shape
+            else self.table[:, self.columns[name].start]
+            for name, (shape, _) in channels.items()
         }
         self.count = 0
         self.meta: dict[str, Any] = {}

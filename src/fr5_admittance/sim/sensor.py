@@ -127,6 +127,7 @@ class ForceTorqueSensor:
         self._rows = self._line.reshape(-1, 2, 3)  # the same memory, one (2, 3) block per tick
         self._head = 0
         self._filtered = start.copy()
+        self._raw = np.zeros(6)  # scratch of measure()
         self._noise = np.zeros((0, 6))
         self._noise_index = 0
 
@@ -153,20 +154,21 @@ class ForceTorqueSensor:
         line = self._line
         head = self._head
         # [R^T f, R^T m] as one product: rows of (2, 3) @ R are (R^T f)^T and (R^T m)^T
-        np.matmul(np.reshape(wrench_world, (2, 3)), R_world_sensor, out=self._rows[head])
+        np.dot(wrench_world.reshape(2, 3), R_world_sensor, out=self._rows[head])
         head = self._head = (head + 1) % line.shape[0]
-        raw = line[head] + self.bias  # line[head]: the oldest entry, delay_ticks ticks ago
+        raw = np.add(line[head], self.bias, out=self._raw)  # line[head]: delay_ticks ago
         if self._drifting:
             raw += ((self.tick - self._drift_start) * self.dt) * self._bias_drift_rate
         if self._noisy:
             raw += self._next_noise()
         if self._alpha < 1.0:
             filtered = self._filtered
-            filtered += self._alpha * (raw - filtered)
+            raw -= filtered
+            raw *= self._alpha
+            filtered += raw
             raw = filtered.copy()
         else:
-            self._filtered = raw
-            raw = raw.copy()
+            raw = raw.copy()  # the caller owns its reading; the scratch stays ours
         self.tick += 1
         if self.corrupt is not None:
             raw = np.asarray(self.corrupt(self.tick - 1, raw), dtype=float)

@@ -88,22 +88,23 @@ class SpringContact:
 
         Both vectors are (3,) in the world frame; ``t`` [s] feeds the stiffness law.
         """
-        distance, n_world = self.surface.distance_and_normal(p_tip_world)
+        # scalar float arithmetic: cheaper than numpy on 3-vectors in the per-tick path
+        distance, nx, ny, nz = self.surface.distance_normal_xyz(*p_tip_world.tolist())
         if distance >= 0.0:
-            return ContactState(np.zeros(3), 0.0, 0.0, n_world, False, 0.0)
+            return ContactState(np.zeros(3), 0.0, 0.0, np.array((nx, ny, nz)), False, 0.0)
         depth = -distance
         k = self.stiffness(t, p_tip_world)
-        # scalar float arithmetic: cheaper than numpy on 3-vectors in the per-tick path
-        nx, ny, nz = n_world.tolist()
         vx, vy, vz = v_tip_world.tolist()
         v_normal = nx * vx + ny * vy + nz * vz
         normal_force = k * depth - self.damping * v_normal
         if normal_force <= 0.0:
-            return ContactState(np.zeros(3), 0.0, depth, n_world, True, k)
+            return ContactState(np.zeros(3), 0.0, depth, np.array((nx, ny, nz)), True, k)
         fx, fy, fz = normal_force * nx, normal_force * ny, normal_force * nz
         if self.friction > 0.0:
             tx, ty, tz = vx - v_normal * nx, vy - v_normal * ny, vz - v_normal * nz
             speed_sq = tx * tx + ty * ty + tz * tz
             scale = self.friction * normal_force / math.sqrt(speed_sq + self._slip_speed_sq)
             fx, fy, fz = fx - scale * tx, fy - scale * ty, fz - scale * tz
-        return ContactState(np.array((fx, fy, fz)), normal_force, depth, n_world, True, k)
+        return ContactState(
+            np.array((fx, fy, fz)), normal_force, depth, np.array((nx, ny, nz)), True, k
+        )

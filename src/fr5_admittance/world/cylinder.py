@@ -73,15 +73,20 @@ class CylinderSection(Surface):
 
     def distance_and_normal(self, p_world: np.ndarray) -> tuple[float, np.ndarray]:
         """Exact signed distance [m] to the cylinder and the outward normal (3,)."""
-        x, y, z = (self._R_part_world @ p_world + self._p_part_world).tolist()
+        d, nx, ny, nz = self.distance_normal_xyz(*np.asarray(p_world, dtype=float).tolist())
+        return d, np.array((nx, ny, nz))
+
+    def distance_normal_xyz(self, x: float, y: float, z: float) -> tuple[float, ...]:
+        """:meth:`distance_and_normal` of the world point ``(x, y, z)`` [m], as floats."""
+        x, y, z = self._to_part(x, y, z)
         s = self._bx * x + self._by * y
         w = z + self._sign * self.radius  # height above (convex) / below (concave) the axis
         r = math.hypot(s, w)
         if r == 0.0:  # on the axis: any direction is closest; take the part's +z
-            return -self._sign * self.radius, self.R_world_part[:, 2].copy()
+            return (-self._sign * self.radius, *self._to_world_direction(0.0, 0.0, 1.0))
         f = self._sign / r
-        n_part = np.array((f * s * self._bx, f * s * self._by, f * w))
-        return self._sign * (r - self.radius), self.R_world_part @ n_part
+        n_world = self._to_world_direction(f * s * self._bx, f * s * self._by, f * w)
+        return (self._sign * (r - self.radius), *n_world)
 
     def project(self, p_world: np.ndarray) -> np.ndarray:
         """Exact closest point (3,) [m] on the cylinder."""

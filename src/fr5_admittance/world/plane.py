@@ -35,6 +35,7 @@ class _LinearSurface(Surface):
         self._n_world = self.R_world_part @ n_part
         self._n_world.flags.writeable = False
         self._offset = float(self._n_world @ self.p_world_part)  # n . p on the plane [m]
+        self._n_world_floats = tuple(self._n_world.tolist())
 
     def height(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
         """Height [m] at part-frame ``(x, y)`` [m]."""
@@ -53,6 +54,11 @@ class _LinearSurface(Surface):
     def distance_and_normal(self, p_world: np.ndarray) -> tuple[float, np.ndarray]:
         """Exact signed distance [m] and the (read-only, constant) outward normal."""
         return float(self._n_world @ p_world) - self._offset, self._n_world
+
+    def distance_normal_xyz(self, x: float, y: float, z: float) -> tuple[float, ...]:
+        """Exact signed distance [m] and the constant normal, as floats."""
+        nx, ny, nz = self._n_world_floats
+        return nx * x + ny * y + nz * z - self._offset, nx, ny, nz
 
     def project(self, p_world: np.ndarray) -> np.ndarray:
         """Exact orthogonal projection (3,) [m] onto the plane."""

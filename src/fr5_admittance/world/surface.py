@@ -73,6 +73,21 @@ class Surface:
         self.p_world_part = _read_only(np.array(p_world_part, dtype=float))
         self._R_part_world = np.ascontiguousarray(self.R_world_part.T)
         self._p_part_world = -self._R_part_world @ self.p_world_part
+        # the same frame as Python floats, for the per-tick scalar path
+        self._R_part_world_rows = tuple(tuple(row) for row in self._R_part_world.tolist())
+        self._R_world_part_rows = tuple(tuple(row) for row in self.R_world_part.tolist())
+        self._p_part_world_floats = tuple(self._p_part_world.tolist())
+
+    def _to_part(self, x: float, y: float, z: float) -> tuple[float, float, float]:
+        """A world point given as floats, in the part frame (floats)."""
+        (a, b, c), (d, e, f), (g, h, i) = self._R_part_world_rows
+        px, py, pz = self._p_part_world_floats
+        return a * x + b * y + c * z + px, d * x + e * y + f * z + py, g * x + h * y + i * z + pz
+
+    def _to_world_direction(self, u: float, v: float, w: float) -> tuple[float, float, float]:
+        """A part-frame direction given as floats, in world axes (floats)."""
+        (a, b, c), (d, e, f), (g, h, i) = self._R_world_part_rows
+        return a * u + b * v + c * w, d * u + e * v + f * w, g * u + h * v + i * w
 
     @property
     def T_world_part(self) -> np.ndarray:
@@ -136,7 +151,15 @@ class Surface:
         One refinement of the vertical projection (see the module docstring): the normal and
         the distance are taken at the foot point estimated from the first-order distance.
         """
-        x, y, z = (self._R_part_world @ p_world + self._p_part_world).tolist()
+        d, nx, ny, nz = self.distance_normal_xyz(*np.asarray(p_world, dtype=float).tolist())
+        return d, np.array((nx, ny, nz))
+
+    def distance_normal_xyz(self, x: float, y: float, z: float) -> tuple[float, ...]:
+        """:meth:`distance_and_normal` of the world point ``(x, y, z)`` [m], all floats.
+
+        Returns ``(d, nx, ny, nz)``: the per-tick path of the contact, free of small arrays.
+        """
+        x, y, z = self._to_part(x, y, z)
         h, hx, hy = self._height_gradient(x, y)
         inv = 1.0 / math.sqrt(1.0 + hx * hx + hy * hy)
         d = (z - h) * inv
@@ -144,8 +167,7 @@ class Surface:
         h, hx, hy = self._height_gradient(xf, yf)
         inv = 1.0 / math.sqrt(1.0 + hx * hx + hy * hy)
         d = (-hx * (x - xf) - hy * (y - yf) + (z - h)) * inv  # n(foot) . (p - foot)
-        n_world = self.R_world_part @ np.array((-hx * inv, -hy * inv, inv))
-        return d, n_world
+        return (d, *self._to_world_direction(-hx * inv, -hy * inv, inv))
 
     def signed_distance(self, p_world: np.ndarray) -> float:
         """Distance [m] of a world point to the surface: > 0 above, < 0 when penetrating."""

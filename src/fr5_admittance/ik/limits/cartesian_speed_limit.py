@@ -12,16 +12,16 @@ from .limit import Limit
 
 __all__ = ["CartesianSpeedLimit"]
 
-#: Rows per limited frame: +-x, +-y, +-z of the world-aligned linear velocity.
-ROWS = 6
+#: Rows per limited frame: x, y, z of the world-aligned linear velocity, each two-sided.
+ROWS = 3
 
 
 class CartesianSpeedLimit(Limit):
     """``|J_lin v|_i <= max_speed`` for each world axis i: the frame's linear velocity.
 
     A box in world axes (the polyhedron inside which the speed norm is at most
-    ``sqrt(3) max_speed``); six rows ``[J; -J] v <= max_speed``, so a persistent QP keeps its
-    shape. The rows always admit ``v = 0``.
+    ``sqrt(3) max_speed``); three two-sided rows ``-max_speed <= J_lin v <= max_speed``, so a
+    persistent QP keeps its shape. The rows always admit ``v = 0``.
 
     Args:
         robot: the model.
@@ -34,17 +34,24 @@ class CartesianSpeedLimit(Limit):
         self.frame = frame
         self.frame_id = robot.frame_id(frame)
         self.max_speed = positive("max_speed", max_speed, "m/s")
-        self._G = np.zeros((ROWS, robot.nv))
         self._h = np.full(ROWS, self.max_speed)
+        self._lower = -self._h
 
     @property
     def constraint_rows(self) -> int:
-        """Six rows: both signs of the three world axes."""
+        """Three rows: the three world axes, each bounded on both sides."""
         return ROWS
 
+    def _linear_jacobian(self, robot: RobotModel) -> np.ndarray:
+        J = pin.getFrameJacobian(robot.model, robot.data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        return J[:ROWS]
+
     def constraint(self, robot: RobotModel, dt: float) -> Constraint:
-        """Return ``[J_lin; -J_lin] v <= max_speed`` at the current kinematics."""
-        J = robot.frame_jacobian(self.frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
-        self._G[:3] = J
-        np.negative(J, out=self._G[3:])
-        return Constraint(self._G, self._h)
+        """Return ``-max_speed <= J_lin v <= max_speed`` at the current kinematics."""
+        return Constraint(self._linear_jacobian(robot).copy(), self._h.copy(), self._lower.copy())
+
+    def write_rows(self, robot, dt, G, lower, upper, unbounded) -> None:
+        """Write the rows of :meth:`constraint` into the IK's buffers."""
+        np.copyto(G, self._linear_jacobian(robot))
+        np.copyto(lower, self._lower)
+        np.copyto(upper, self._h)

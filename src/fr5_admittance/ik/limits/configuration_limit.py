@@ -33,6 +33,8 @@ class ConfigurationLimit(Limit):
         joints: names of the limited joints; all when ``None``.
     """
 
+    admits_rest = True
+
     def __init__(
         self,
         robot: RobotModel,
@@ -49,6 +51,9 @@ class ConfigurationLimit(Limit):
         self.gain = in_range("gain", gain, 0.0, 1.0, low_open=True)
         self.lower = robot.limits.lower[self.indices] + self.margin
         self.upper = robot.limits.upper[self.indices] - self.margin
+        n = self.indices.size
+        self._dt = self._scale = 0.0
+        self._scaled_q, self._lower_out, self._upper_out = np.zeros(n), np.zeros(n), np.zeros(n)
         bad = np.flatnonzero(self.lower >= self.upper)
         if bad.size:
             joint = robot.joint_names[int(self.indices[bad[0]])]
@@ -59,12 +64,13 @@ class ConfigurationLimit(Limit):
 
     def bounds(self, robot: RobotModel, dt: float) -> Bounds:
         """Return the position-derived box on ``v`` [rad/s]; 0 on the outward side if outside."""
-        q = self._select(robot.q)
-        scale = self.gain / dt
-        upper = np.subtract(self.upper, q)
-        upper *= scale
+        if dt != self._dt:  # gain / dt times the limits, kept for the period in use
+            scale = self.gain / dt
+            self._dt, self._scale = dt, scale
+            self._scaled_lower, self._scaled_upper = scale * self.lower, scale * self.upper
+        q = np.multiply(self._select(robot.q), self._scale, out=self._scaled_q)
+        upper = np.subtract(self._scaled_upper, q, out=self._upper_out)
         np.maximum(upper, 0.0, out=upper)
-        lower = np.subtract(self.lower, q)
-        lower *= scale
+        lower = np.subtract(self._scaled_lower, q, out=self._lower_out)
         np.minimum(lower, 0.0, out=lower)
         return self._box(lower, upper)

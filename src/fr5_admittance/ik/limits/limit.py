@@ -57,6 +57,9 @@ class Limit:
     """
 
     priority: int = SAFETY_PRIORITY
+    #: True when every box of this limit contains ``v = 0`` (safety limits): two such boxes
+    #: always overlap, so the IK intersects them with a plain max/min.
+    admits_rest: bool = False
 
     def __init__(self, robot: RobotModel, joints: Sequence[str] | None = None) -> None:
         self.nv = robot.nv
@@ -95,6 +98,34 @@ class Limit:
     def constraint(self, robot: RobotModel, dt: float) -> Constraint:
         """Return general rows ``G v <= h``; inactive by default."""
         return Constraint()
+
+    def write_rows(
+        self,
+        robot: RobotModel,
+        dt: float,
+        G: np.ndarray,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        unbounded: float,
+    ) -> None:
+        """Write this limit's rows ``lower <= G v <= upper`` into the IK's buffers, in place.
+
+        ``G`` is ``constraint_rows x nv``; a missing bound is written as ``-unbounded`` (or an
+        inactive constraint as zero rows that never bind). Limits override it to skip the
+        intermediate arrays of :meth:`constraint`.
+        """
+        block = self.constraint(robot, dt)
+        if block.inactive:
+            G.fill(0.0)
+            lower.fill(-unbounded)
+            upper.fill(unbounded)
+            return
+        G[:] = block.G
+        upper[:] = block.h
+        if block.lower is None:
+            lower.fill(-unbounded)
+        else:
+            lower[:] = block.lower
 
     def record(self, v: np.ndarray) -> None:
         """Remember the velocity [rad/s] commanded this period (stateful limits override)."""

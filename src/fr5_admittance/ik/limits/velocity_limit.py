@@ -24,6 +24,8 @@ class VelocityLimit(Limit):
         velocity: per-joint (or scalar) velocity limit [rad/s] replacing the model's.
     """
 
+    admits_rest = True
+
     def __init__(
         self,
         robot: RobotModel,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...robot import RobotModel
-from ..types import Objective
+from ..types import Objective, ObjectiveSum
 from .task import Task, cost_vector
 
 __all__ = ["DampingTask"]
@@ -22,11 +22,21 @@ class DampingTask(Task):
         super().__init__()
         self._cost = cost
         cost_vector("cost", cost, np.size(cost))  # validate now; sized per robot below
+        self._squared = np.zeros(0)
+
+    def _squared_cost(self, nv: int) -> np.ndarray:
+        if self._squared.shape != (nv,):
+            w = cost_vector("cost", self._cost, nv)
+            self._squared = w * w
+        return self._squared
 
     def objective(self, robot: RobotModel, dt: float) -> Objective:
         """Return ``H = diag(cost^2)``, ``c = 0``."""
-        w = cost_vector("cost", self._cost, robot.nv)
-        return Objective(np.diag(w * w), np.zeros(robot.nv))
+        return Objective(np.diag(self._squared_cost(robot.nv)), np.zeros(robot.nv))
+
+    def add_to(self, robot: RobotModel, dt: float, total: ObjectiveSum) -> None:
+        """Add :meth:`objective` into ``total``: ``cost^2`` on the diagonal, nothing to ``c``."""
+        total.diagonal += self._squared_cost(robot.nv)
 
     def __repr__(self) -> str:
         return f"DampingTask(cost={self._cost!r})"

@@ -15,7 +15,7 @@ import pinocchio as pin
 
 from ..._checks import finite_array, non_negative
 from ...robot import RobotModel
-from ..types import Objective
+from ..types import Objective, ObjectiveSum
 from .task import DEFAULT_GAIN, TargetNotSet, Task, cost_vector
 
 __all__ = ["FrameTask"]
@@ -59,7 +59,9 @@ class FrameTask(Task):
                 cost_vector("orientation_cost", orientation_cost, 3),
             ]
         )
-        self._weight_column = self.weight[:, None].copy()
+        # diag(weight) @ A as an elementwise product with a same-shape array: for a 6 x 6 A
+        # that costs a quarter of the broadcast ``weight[:, None] * A``
+        self._weight_rows = np.repeat(self.weight[:, None], 6, axis=1)
         self.lm_damping = non_negative("lm_damping", lm_damping)
         self.damping = non_negative("damping", damping)
         self.T_world_target: pin.SE3 | None = None
@@ -77,6 +79,17 @@ class FrameTask(Task):
         self.twist_target = (
             None if twist_target is None else finite_array("twist_target", twist_target, (6,))
         )
+
+    def move_target(self, R_world_target: np.ndarray, p_world_target: np.ndarray) -> None:
+        """Set the target pose in place from a rotation (3, 3) and a position (3,) [m].
+
+        The per-tick path of a control loop: no ``pin.SE3`` is built or copied, and the
+        target's twist (if any) is kept. The first target must come from :meth:`set_target`.
+        """
+        if self.T_world_target is None:
+            raise TargetNotSet(f"FrameTask({self.frame!r}): call set_target() first")
+        self.T_world_target.rotation = R_world_target
+        self.T_world_target.translation = p_world_target
 
     def set_target_from_robot(self, robot: RobotModel) -> None:
         """Set the target to the frame's current pose (the task is then satisfied)."""
@@ -102,26 +115,32 @@ class FrameTask(Task):
         With ``W = diag(weight)``: ``H = (W J)^T (W J) + mu I`` and
         ``c = -(W J)^T W r`` where ``r = -gain e / dt (+ feed-forward)``.
         """
+        total = ObjectiveSum(robot.nv)
+        self.add_to(robot, dt, total)
+        return total.objective()
+
+    def add_to(self, robot: RobotModel, dt: float, total: ObjectiveSum) -> None:
+        """Add :meth:`objective` into ``total`` (``ndarray.dot``, not ``@``: ~2x faster here)."""
         if self.T_world_target is None:
             raise TargetNotSet(f"FrameTask({self.frame!r}): call set_target() first")
+        data = robot.data
         fid = robot.frame_id(self.frame)
-        T_target_frame = self.T_world_target.actInv(robot.data.oMf[fid])
+        T_target_frame = self.T_world_target.actInv(data.oMf[fid])
         e = pin.log6(T_target_frame).vector
         Jlog = pin.Jlog6(T_target_frame)
-        WJ = (self._weight_column * Jlog) @ pin.getFrameJacobian(
-            robot.model, robot.data, fid, pin.LOCAL
-        )
+        J = pin.getFrameJacobian(robot.model, data, fid, pin.LOCAL)
+        WJ = np.multiply(Jlog, self._weight_rows).dot(J)
         WJt = WJ.T
         we = self.weight * e
-        H = WJt @ WJ
-        H.flat[:: H.shape[0] + 1] += self.damping + self.lm_damping * we.dot(we)  # mu I
+        total.H += WJt.dot(WJ)
+        total.diagonal += self.damping + self.lm_damping * we.dot(we)  # mu I
         # r = -gain e / dt, so -W r = (gain / dt) W e: one product fewer per tick.
-        c = WJt @ ((self.gain / dt) * we)
+        we *= self.gain / dt
         if self.twist_target is not None:
             # The target moving with body twist nu_t changes e by -Jlog6 Ad(T_frame_target) nu_t.
-            feed_forward = Jlog @ (T_target_frame.inverse().action @ self.twist_target)
-            c -= WJt @ (self.weight * feed_forward)
-        return Objective(H, c)
+            feed_forward = Jlog.dot(T_target_frame.inverse().action.dot(self.twist_target))
+            we -= self.weight * feed_forward
+        total.c += WJt.dot(we)
 
     def __repr__(self) -> str:
         return (

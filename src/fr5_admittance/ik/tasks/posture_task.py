@@ -6,7 +6,7 @@ import numpy as np
 
 from ..._checks import finite_array
 from ...robot import RobotModel
-from ..types import Objective
+from ..types import Objective, ObjectiveSum
 from .task import DEFAULT_GAIN, TargetNotSet, Task, cost_vector
 
 __all__ = ["PostureTask"]
@@ -52,6 +52,14 @@ class PostureTask(Task):
         """Return the least-squares objective of ``v = -gain (q - q_target) / dt``."""
         e = self.error(robot)
         return Objective(self._H, self._squared_weight * (self.gain / dt) * e)
+
+    def add_to(self, robot: RobotModel, dt: float, total: ObjectiveSum) -> None:
+        """Add :meth:`objective` into ``total``: ``H`` is diagonal, so only its diagonal."""
+        e = self.error(robot)
+        e *= self._squared_weight
+        e *= self.gain / dt
+        total.diagonal += self._squared_weight
+        total.c += e
 
     def __repr__(self) -> str:
         return f"PostureTask(cost={self._cost!r}, gain={self.gain})"

@@ -19,7 +19,7 @@ import numpy as np
 from ..._checks import in_range
 from ...errors import Fr5AdmittanceError, InvalidParameter
 from ...robot import RobotModel
-from ..types import Objective
+from ..types import Objective, ObjectiveSum
 
 __all__ = ["Task", "TargetNotSet", "weighted_least_squares"]
 
@@ -49,6 +49,16 @@ class Task(abc.ABC):
             robot: the model, already updated at the current configuration.
             dt: control period [s].
         """
+
+    def add_to(self, robot: RobotModel, dt: float, total: ObjectiveSum) -> None:
+        """Add this task's objective into ``total`` in place (the per-tick path of the IK).
+
+        The same numbers as :meth:`objective`; tasks override it to skip the intermediate
+        arrays.
+        """
+        term = self.objective(robot, dt)
+        total.H += term.H
+        total.c += term.c
 
 
 def cost_vector(name: str, cost: object, size: int) -> np.ndarray:
