@@ -54,9 +54,17 @@ def _ik_table(rows: list[dict[str, Any]]) -> str:
 
 
 def _loop_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..sim.benchmark import DEFAULT_TICKS
+    from ..sim.benchmark import DEFAULT_ROUNDS, DEFAULT_TICKS
 
-    parser.add_argument("--ticks", type=int, default=DEFAULT_TICKS, help="timed ticks per solver")
+    parser.add_argument(
+        "--ticks", type=int, default=DEFAULT_TICKS, help="timed ticks per round and solver"
+    )
+    parser.add_argument(
+        "--rounds",
+        type=int,
+        default=DEFAULT_ROUNDS,
+        help="rounds per solver, interleaved; the quietest round's median is reported",
+    )
     parser.add_argument(
         "--solver",
         dest="solvers",
@@ -68,7 +76,7 @@ def _loop_arguments(parser: argparse.ArgumentParser) -> None:
 def _loop_run(args: argparse.Namespace) -> list[dict[str, Any]]:
     from ..sim.benchmark import run_loop_benchmark
 
-    return run_loop_benchmark(ticks=args.ticks, solvers=args.solvers)
+    return run_loop_benchmark(ticks=args.ticks, solvers=args.solvers, rounds=args.rounds)
 
 
 def _loop_table(rows: list[dict[str, Any]]) -> str:

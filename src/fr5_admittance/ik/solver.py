@@ -98,8 +98,8 @@ class DiffIK:
         if fallback is not None:
             self._backends.append(make_backend(fallback, nv, m))
         self._objective = ObjectiveSum(nv)
-        # A = [I; G] and its bounds stacked: lower <= A v <= upper. The box and the rows are
-        # views of these, so the backends get one layout and the check is one product.
+        # lower <= A v <= upper with A = [I; G]: the box and the rows' bounds stacked (daqp's
+        # layout, and OSQP's); the box and G are views, and the check is one product
         self._A = np.zeros((nv + m, nv))
         self._A[:nv] = np.eye(nv)
         self._G = self._A[nv:]
@@ -120,9 +120,8 @@ class DiffIK:
                 )
             )
             row = rows.stop
-        self._Av = np.zeros(nv + m)
-        self._excess = np.zeros(nv + m)
-        self._shortfall = np.zeros(nv + m)
+        self._Ax, self._clipped, self._gap = np.zeros(nv + m), np.zeros(nv + m), np.zeros(nv + m)
+        self._clipped_box = self._clipped[:nv]
 
     @property
     def solver(self) -> str:
@@ -135,17 +134,17 @@ class DiffIK:
         total.clear()
         for task in self.tasks:
             task.add_to(robot, dt, total)
+        total.materialise()
         lower, upper = self._lower, self._upper
         fresh = True
         for limit, resting in self._box_plan:
+            if fresh:  # the first box, made finite, starts the intersection
+                fresh = not limit.write_bounds(robot, dt, lower, upper, UNBOUNDED_VELOCITY)
+                continue
             box = limit.bounds(robot, dt)
             if box is None:
                 continue
-            if fresh:  # the first box, made finite, starts the intersection
-                np.maximum(box.lower, -UNBOUNDED_VELOCITY, out=lower)
-                np.minimum(box.upper, UNBOUNDED_VELOCITY, out=upper)
-                fresh = False
-            elif resting:
+            if resting:
                 np.maximum(lower, box.lower, out=lower)
                 np.minimum(upper, box.upper, out=upper)
             else:
@@ -168,14 +167,19 @@ class DiffIK:
             total.H.copy(), total.c.copy(), G, h, lb=self._lower.copy(), ub=self._upper.copy()
         )
 
-    def _violation(self, x: np.ndarray) -> float:
-        """Largest violation of ``lower <= A x <= upper`` (NaN or inf if ``x`` is not finite)."""
-        Av = np.dot(self._A, x, out=self._Av)
-        excess = np.subtract(Av, self._bounds_upper, out=self._excess)
-        np.maximum(excess, np.subtract(self._bounds_lower, Av, out=self._shortfall), out=excess)
-        values = excess.tolist()
+    def _check(self, x: np.ndarray) -> tuple[float, np.ndarray]:
+        """Return the largest violation of ``lower <= A x <= upper`` and ``x`` clipped to the box.
+
+        The violation is NaN or inf if ``x`` is not finite. ``A x`` starts with ``I x = x``
+        (exactly, for finite ``x``), so clipping ``A x`` clips ``x`` too.
+        """
+        Ax = np.dot(self._A, x, out=self._Ax)
+        clipped = np.maximum(Ax, self._bounds_lower, out=self._clipped)
+        np.minimum(clipped, self._bounds_upper, out=clipped)
+        values = np.subtract(Ax, clipped, out=self._gap).tolist()
         total = sum(values)  # NaN or inf if any entry is: max() alone can miss a NaN
-        return max(values) if math.isfinite(total) else total
+        worst = max(max(values), -min(values)) if math.isfinite(total) else total
+        return worst, self._clipped_box.copy()
 
     def step(self, q: np.ndarray | None = None) -> IKResult:
         """Solve one period: update kinematics at ``q`` [rad] (if given), return the velocity.
@@ -187,7 +191,6 @@ class DiffIK:
             self.robot.update(q)
         self._assemble()
         H, c = self._objective.H, self._objective.c
-        lower, upper = self._lower, self._upper
         reasons = []
         for backend in self._backends:
             result = backend.solve(H, c, self._G, self._bounds_lower, self._bounds_upper)
@@ -195,12 +198,11 @@ class DiffIK:
             if x is None:
                 reasons.append(f"{backend.name}: {result.status}")
                 continue
-            worst = max(self._violation(x), 0.0)
+            worst, v = self._check(x)  # v: x clipped, so limits hold exactly from here on
+            worst = max(worst, 0.0)
             if not worst <= self.tolerance:  # also true for NaN
                 reasons.append(f"{backend.name}: violates a limit by {worst:.3g} rad/s")
                 continue
-            v = np.maximum(x, lower)  # clip: limits hold exactly from here on
-            np.minimum(v, upper, out=v)
             for limit in self._stateful:
                 limit.record(v)
             return IKResult(v, v * self.dt, result.status, backend.name, result.iterations, worst)

@@ -37,6 +37,10 @@ class ObjectiveSum:
     :meth:`~fr5_admittance.ik.tasks.Task.add_to` adds its terms here, so summing the tasks
     allocates nothing. ``diagonal`` is a writable view of ``H``'s diagonal (damping terms).
 
+    After :meth:`clear` the sum is ``empty``: the buffers hold stale numbers, and the first
+    term may be written over them instead of added (one pass fewer over ``H`` per tick);
+    :meth:`add` and :meth:`materialise` take care of that.
+
     Args:
         nv: number of joint velocities.
     """
@@ -45,14 +49,32 @@ class ObjectiveSum:
         self.H = np.zeros((nv, nv))
         self.c = np.zeros(nv)
         self.diagonal = self.H.ravel()[:: nv + 1]
+        self.empty = False
 
     def clear(self) -> None:
-        """Reset ``H`` and ``c`` to zero."""
-        self.H.fill(0.0)
-        self.c.fill(0.0)
+        """Start a new sum (the buffers are overwritten by the first term)."""
+        self.empty = True
+
+    def materialise(self) -> None:
+        """Zero the buffers if nothing was added since :meth:`clear` (before adding in place)."""
+        if self.empty:
+            self.H.fill(0.0)
+            self.c.fill(0.0)
+            self.empty = False
+
+    def add(self, H: np.ndarray, c: np.ndarray) -> None:
+        """Add the term ``(H, c)``."""
+        if self.empty:
+            np.copyto(self.H, H)
+            np.copyto(self.c, c)
+            self.empty = False
+        else:
+            self.H += H
+            self.c += c
 
     def objective(self) -> Objective:
         """Return the sum so far as an :class:`Objective` (views of the buffers, no copy)."""
+        self.materialise()
         return Objective(self.H, self.c)
 
 

@@ -79,6 +79,7 @@ class RobotModel:
                 f"nv={model.nv})"
             )
         self.model = model
+        self._q_shape = (model.nq,)
         self.data = model.createData()
         self.name = name
         self.visual_model = visual_model
@@ -132,7 +133,7 @@ class RobotModel:
     def update(self, q: np.ndarray) -> None:
         """Compute FK, frame placements and joint Jacobians at ``q`` [rad], once."""
         q = np.asarray(q, dtype=float)
-        if q.shape != (self.nq,):
+        if q.shape != self._q_shape:
             raise ModelError(f"{self.name}: q must have shape ({self.nq},), got {q.shape}")
         self.q = q.copy()
         pin.computeJointJacobians(self.model, self.data, self.q)

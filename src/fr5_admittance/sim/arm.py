@@ -55,7 +55,6 @@ WINDUP_TOLERANCE = 1e-4
 #: Per-tick channels of the log: name -> (shape per tick, unit); the joint channels ("q",
 #: "q_cmd", "v_cmd") get the robot's number of joints (see :func:`log_channels`).
 LOG_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
-    # scalars, in the order the loop writes them (one slice assignment per tick)
     "t": ((), "s"),
     "phase": ((), ""),
     "force_desired": ((), "N"),
@@ -64,22 +63,18 @@ LOG_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
     "force_raw": ((), "N"),
     "force_tool": ((), "N"),
     "force_normal": ((), "N"),
+    "force_world": ((3,), "N"),
     "stiffness": ((), "N/m"),
     "correction": ((), "m"),
     "correction_realised": ((), "m"),
-    "ik_us": ((), "us"),
-    "safety": ((), ""),
-    # the plan, known before the run
-    "p_tip_planned": ((3,), "m"),
-    # vectors, in the order the loop writes them (one concatenation per tick)
-    "force_world": ((3,), "N"),
     "p_tip": ((3,), "m"),
+    "p_tip_planned": ((3,), "m"),
     "q": ((6,), "rad"),
     "q_cmd": ((6,), "rad"),
     "v_cmd": ((6,), "rad/s"),
+    "ik_us": ((), "us"),
+    "safety": ((), ""),
 }
-_SCALAR_CHANNELS = tuple(LOG_CHANNELS)[:13]
-_VECTOR_CHANNELS = tuple(LOG_CHANNELS)[14:]
 
 _JOINT_CHANNELS = ("q", "q_cmd", "v_cmd")
 
@@ -139,13 +134,6 @@ class ArmLoop:
     def __post_init__(self) -> None:
         self.ticks = len(self.path.t)
         self.log = TickLog(self.ticks, log_channels(self.robot.nv))
-        columns = self.log.columns
-        self._scalar_columns = slice(
-            columns[_SCALAR_CHANNELS[0]].start, columns[_SCALAR_CHANNELS[-1]].stop
-        )
-        self._vector_columns = slice(
-            columns[_VECTOR_CHANNELS[0]].start, columns[_VECTOR_CHANNELS[-1]].stop
-        )
         model = self.robot.model
         self._actual = model.createData()  # FK of the actual joints, separate from the IK's
         self._tool_id = self.robot.frame_id(self.tool_frame)
@@ -182,8 +170,6 @@ class ArmLoop:
         """
         dt, log = self.dt, self.log
         ticks = self.ticks
-        table = log.table
-        scalar_columns, vector_columns = self._scalar_columns, self._vector_columns
         controller, sensor, servo, ik, task = (
             self.controller,
             self.sensor,
@@ -212,11 +198,8 @@ class ArmLoop:
         p_tip, R_tool_actual = tool_pose.translation, tool_pose.rotation
         p_sensor, R_sensor = sensor_pose.translation, sensor_pose.rotation
         p_cmd = robot.data.oMf[self._tool_id].translation
-        p_prev = p_tip.copy()
-        v_tip = np.zeros(3)
-        target = np.zeros(3)
+        x_prev, y_prev, z_prev = p_tip.tolist()
         inv_dt = 1.0 / dt
-        log.table[:, log.columns["p_tip_planned"]] = p_world  # the plan, known up front
         every = max(1, ticks // 100)
         T_target = pin.SE3(R_world_tool[0], p_world[0])
         task.set_target(T_target)
@@ -231,12 +214,12 @@ class ArmLoop:
             flags = 0
             # 1-2. actual tool, contact, sensor
             self._actual_frames(q)
-            np.subtract(p_tip, p_prev, out=v_tip)
-            v_tip *= inv_dt
-            np.copyto(p_prev, p_tip)
+            x, y, z = tip = p_tip.tolist()
+            v_tip = ((x - x_prev) * inv_dt, (y - y_prev) * inv_dt, (z - z_prev) * inv_dt)
+            x_prev, y_prev, z_prev = tip
             state = contact.wrench(t, p_tip, v_tip)
             f_world = state.force_world
-            wrench = wrench_about(f_world, p_tip, p_sensor)
+            wrench = wrench_about(f_world, tip, p_sensor)
             reading = sensor.measure(wrench, R_sensor)
             f_raw = f_measured = pressing_force(reading)
             f_desired = f_desired_at[k]
@@ -277,9 +260,10 @@ class ArmLoop:
                 e = e_hold + lift
                 f_desired = 0.0
                 phase = int(Phase.RETRACT)
-            np.multiply(n_out, e, out=target)
-            target += p_world[j]
-            task.move_target(R_world_tool[j], target)
+            px, py, pz = p_world_floats[j]
+            nx, ny, nz = n_out_floats[j]  # == n_out, also while retracting (j is held)
+            tx, ty, tz = px + e * nx, py + e * ny, pz + e * nz
+            task.move_target(R_world_tool[j], np.array((tx, ty, tz)))
             # 5. IK from the commanded joints (kinematics updated at the end of last tick)
             start = time.perf_counter()
             try:
@@ -295,8 +279,6 @@ class ArmLoop:
                 robot.update(q_cmd)
             # 6. anti-windup on the realised correction (scalar arithmetic on 3-vectors)
             cx, cy, cz = p_cmd.tolist()
-            px, py, pz = p_world_floats[j]
-            nx, ny, nz = n_out_floats[j]  # == n_out, also while retracting (j is held)
             e_realised = (cx - px) * nx + (cy - py) * ny + (cz - pz) * nz
             # against the controller's own correction, not the (maybe clamped) command: a
             # safety clamp holds the arm back just like a joint limit does, and is fed back on
@@ -309,29 +291,33 @@ class ArmLoop:
             if retract is None:
                 e_prev = e_realised
                 if sup is not None and result is not None:
-                    gx, gy, gz = cx - px - e * nx, cy - py - e * ny, cz - pz - e * nz
+                    gx, gy, gz = cx - tx, cy - ty, cz - tz
                     sup.tracking(k, math.sqrt(gx * gx + gy * gy + gz * gz))
             # log (the state this tick acted on, and the command it sent)
-            table[k, scalar_columns] = (
-                t,
-                phase,
-                f_desired,
-                controller.setpoint,
-                f_measured,
-                f_raw,
-                -float(R_tool_actual[:, 2].dot(f_world)),
-                state.normal_force,
-                state.stiffness,
-                e,
-                e_realised,
-                ik_us,
-                flags,
+            (_, _, zx), (_, _, zy), (_, _, zz) = R_tool_actual.tolist()
+            log.append(  # one value per LOG_CHANNELS entry, in its order
+                (
+                    t,
+                    phase,
+                    f_desired,
+                    controller.setpoint,
+                    f_measured,
+                    f_raw,
+                    -(wrench[0] * zx + wrench[1] * zy + wrench[2] * zz),  # along the tool z
+                    state.normal_force,
+                    f_world,
+                    state.stiffness,
+                    e,
+                    e_realised,
+                    tip,
+                    p_world_floats[k],
+                    q,
+                    q_cmd,
+                    v_zero if result is None else result.v,
+                    ik_us,
+                    flags,
+                )
             )
-            np.concatenate(
-                (f_world, p_tip, q, q_cmd, v_zero if result is None else result.v),
-                out=table[k, vector_columns],
-            )
-            log.count = k + 1
             tripped = sup is not None and sup.tripped
             if tripped:
                 log.meta.update(

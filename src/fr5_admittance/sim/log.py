@@ -1,10 +1,10 @@
 """A per-tick signal log in preallocated arrays, saved atomically as ``.npz`` and ``.csv``.
 
-The loop declares its channels once (name, per-tick shape, unit). Every channel is a view of
-one table with a row per tick, so a loop can write a tick's channels in a few slice
-assignments (``table[k, columns[...]]``) instead of one store per channel. :meth:`TickLog.save`
-writes only the ticks run so far, through a temporary file and ``os.replace``, so an
-interrupted run never leaves a half-written log.
+The loop declares its channels once (name, per-tick shape, unit) and hands over each tick as
+one tuple (:meth:`TickLog.append`): appending a tuple costs a fraction of one NumPy store, and
+the rows are moved into the arrays in blocks (every :data:`FLUSH_TICKS` ticks, and whenever a
+channel is read). :meth:`TickLog.save` writes only the ticks run so far, through a temporary
+file and ``os.replace``, so an interrupted run never leaves a half-written log.
 """
 
 from __future__ import annotations
@@ -24,46 +24,88 @@ from ..errors import Fr5AdmittanceError
 __all__ = ["TickLog", "load_log"]
 
 _META_KEY = "meta_json"
+#: Rows held as tuples before they are moved into the arrays (bounds the memory they take).
+FLUSH_TICKS = 256
+
+
+class _Channels(Mapping):
+    """The log's channels by name; reading one first moves the appended rows in."""
+
+    def __init__(self, log: TickLog, arrays: dict[str, np.ndarray]) -> None:
+        self._log = log
+        self._arrays = arrays
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if self._log._pending:
+            self._log.flush()
+        return self._arrays[name]
+
+    def __iter__(self):
+        return iter(self._arrays)
+
+    def __len__(self) -> int:
+        return len(self._arrays)
 
 
 class TickLog:
-    """Preallocated per-tick channels, all views of one table.
+    """Preallocated per-tick channels.
 
     Args:
         capacity: number of ticks to reserve.
-        channels: ``{name: (shape_per_tick, unit)}``; ``()`` is a scalar channel, ``(n,)``
-            a vector.
+        channels: ``{name: (shape_per_tick, unit)}``; ``()`` is a scalar channel.
 
     Attributes:
-        table: ``capacity x width`` array, a row per tick, the channels side by side in the
-            order given (NaN where nothing was written).
-        columns: ``{name: slice}``, where each channel sits in a row of ``table``.
-        arrays: ``{name: view}``, each channel as a ``(capacity, *shape)`` view of ``table``.
+        arrays: ``{name: array}``, each channel as a ``(capacity, *shape)`` array (NaN where
+            nothing was recorded); reading a channel brings it up to date.
+        count: ticks recorded so far.
     """
 
     def __init__(self, capacity: int, channels: Mapping[str, tuple[tuple[int, ...], str]]) -> None:
         self.capacity = int(capacity)
         self.units = {name: unit for name, (_, unit) in channels.items()}
-        self.columns: dict[str, slice] = {}
-        start = 0
-        for name, (shape, _) in channels.items():
-            if len(shape) > 1:
-                raise Fr5AdmittanceError(f"log channel {name!r}: shape {shape} is not () or (n,)")
-            self.columns[name] = slice(start, start + (shape[0] if shape else 1))
-            start = self.columns[name].stop
-        self.table = np.full((self.capacity, start), np.nan)
-        self.arrays = {
-            name: self.table[:, self.columns[name]]
-            if shape
-            else self.table[:, self.columns[name].start]
-            for name, (shape, _) in channels.items()
+        self._arrays = {
+            name: np.full((self.capacity, *shape), np.nan) for name, (shape, _) in channels.items()
         }
+        self._columns = list(self._arrays.values())
+        self.arrays: Mapping[str, np.ndarray] = _Channels(self, self._arrays)
+        self._pending: list[tuple] = []
+        self._flushed = 0
         self.count = 0
         self.meta: dict[str, Any] = {}
 
+    def append(self, row: tuple) -> None:
+        """Record the next tick: one value per channel, in the channels' order.
+
+        A scalar channel takes a number, a vector channel a sequence of its length. The
+        values are read when the row is moved into the arrays, so pass arrays this tick
+        owns (not buffers it will overwrite).
+        """
+        if self.count >= self.capacity:
+            raise Fr5AdmittanceError(f"the log is full: it holds {self.capacity} ticks")
+        if len(row) != len(self._columns):
+            raise Fr5AdmittanceError(
+                f"log row {self.count} has {len(row)} values for {len(self._columns)} channels"
+            )
+        self._pending.append(row)
+        self.count += 1
+        if len(self._pending) >= FLUSH_TICKS:
+            self.flush()
+
+    def flush(self) -> None:
+        """Move the appended rows into the arrays."""
+        rows = self._pending
+        if not rows:
+            return
+        start, stop = self._flushed, self._flushed + len(rows)
+        for array, values in zip(self._columns, zip(*rows, strict=True), strict=True):
+            array[start:stop] = values
+        self._pending = []
+        self._flushed = stop
+
     def view(self) -> dict[str, np.ndarray]:
         """Return the channels trimmed to the ticks recorded so far (views, no copy)."""
-        return {name: array[: self.count] for name, array in self.arrays.items()}
+        self.flush()
+        return {name: array[: self.count] for name, array in self._arrays.items()}
 
     def save(self, stem: str | Path) -> tuple[Path, Path]:
         """Write ``stem.npz`` and ``stem.csv`` atomically; return both paths."""

@@ -95,6 +95,15 @@ class ForceTorqueSensor:
         self.reset()
 
     @property
+    def bias(self) -> np.ndarray:
+        """Constant offset (6,) [N, N m] added to the reading (a copy; set it to change it)."""
+        return np.array(self._bias)
+
+    @bias.setter
+    def bias(self, value: object) -> None:
+        self._bias = tuple(_six("bias", value).tolist())
+
+    @property
     def bias_drift_rate(self) -> np.ndarray:
         """Drift (6,) [N/s, N m/s] of the bias since it was set (settable: a fault injection).
 
@@ -110,6 +119,7 @@ class ForceTorqueSensor:
                 self.bias + (self.tick - self._drift_start) * self.dt * self._bias_drift_rate
             )
         self._bias_drift_rate = rate
+        self._drift_rate = tuple(rate.tolist())
         self._drift_start = getattr(self, "tick", 0)
         self._drifting = bool(np.any(rate))
 
@@ -123,53 +133,71 @@ class ForceTorqueSensor:
         start = np.zeros(6) if wrench_sensor is None else _six("wrench_sensor", wrench_sensor)
         self.tick = 0
         self._drift_start = 0
-        self._line = np.tile(start, (self.delay_ticks + 1, 1))
-        self._rows = self._line.reshape(-1, 2, 3)  # the same memory, one (2, 3) block per tick
+        # Per-tick state as Python floats: on six numbers, float arithmetic costs a fraction
+        # of one NumPy call, and this runs every control tick.
+        self._line = [tuple(start.tolist())] * (self.delay_ticks + 1)  # ring of readings
         self._head = 0
-        self._filtered = start.copy()
-        self._raw = np.zeros(6)  # scratch of measure()
-        self._noise = np.zeros((0, 6))
+        self._filtered = tuple(start.tolist())
+        self._noise: list[list[float]] = []
         self._noise_index = 0
 
     def add_bias(self, delta: object) -> None:
         """Step the bias by ``delta`` (6,) [N, N m] from now on (fault injection)."""
         self.bias = self.bias + _six("delta", delta)
 
-    def _next_noise(self) -> np.ndarray:
-        if self._noise_index >= self._noise.shape[0]:
-            self._noise = self._rng.standard_normal((NOISE_BLOCK_TICKS, 6)) * self.noise_std
+    def _next_noise(self) -> list[float]:
+        if self._noise_index >= len(self._noise):
+            block = self._rng.standard_normal((NOISE_BLOCK_TICKS, 6)) * self.noise_std
+            self._noise = block.tolist()
             self._noise_index = 0
         noise = self._noise[self._noise_index]
         self._noise_index += 1
         return noise
 
-    def measure(self, wrench_world: np.ndarray, R_world_sensor: np.ndarray) -> np.ndarray:
+    def measure(self, wrench_world: object, R_world_sensor: np.ndarray) -> np.ndarray:
         """Return this tick's reading (6,) ``[F, M]`` [N, N m] in the sensor frame.
 
         Args:
-            wrench_world: the wrench on the tool (6,), world-aligned axes, moments about the
-                sensor origin.
+            wrench_world: the wrench on the tool (6,) (an array or six floats), world-aligned
+                axes, moments about the sensor origin.
             R_world_sensor: orientation (3, 3) of the sensor frame in the world.
         """
+        fx, fy, fz, mx, my, mz = (
+            wrench_world.tolist() if isinstance(wrench_world, np.ndarray) else wrench_world
+        )
+        (xx, xy, xz), (yx, yy, yz), (zx, zy, zz) = R_world_sensor.tolist()
+        # [R^T f, R^T m]: the wrench in sensor axes
         line = self._line
-        head = self._head
-        # [R^T f, R^T m] as one product: rows of (2, 3) @ R are (R^T f)^T and (R^T m)^T
-        np.dot(wrench_world.reshape(2, 3), R_world_sensor, out=self._rows[head])
-        head = self._head = (head + 1) % line.shape[0]
-        raw = np.add(line[head], self.bias, out=self._raw)  # line[head]: delay_ticks ago
+        line[self._head] = (
+            xx * fx + yx * fy + zx * fz,
+            xy * fx + yy * fy + zy * fz,
+            xz * fx + yz * fy + zz * fz,
+            xx * mx + yx * my + zx * mz,
+            xy * mx + yy * my + zy * mz,
+            xz * mx + yz * my + zz * mz,
+        )
+        head = self._head = (self._head + 1) % len(line)
+        # line[head]: the oldest entry, delay_ticks ticks ago. Written out channel by channel:
+        # six float additions cost a fraction of one NumPy call or comprehension.
+        r0, r1, r2, r3, r4, r5 = line[head]
+        b0, b1, b2, b3, b4, b5 = self._bias
+        r0, r1, r2, r3, r4, r5 = r0 + b0, r1 + b1, r2 + b2, r3 + b3, r4 + b4, r5 + b5
         if self._drifting:
-            raw += ((self.tick - self._drift_start) * self.dt) * self._bias_drift_rate
+            elapsed = (self.tick - self._drift_start) * self.dt
+            d0, d1, d2, d3, d4, d5 = self._drift_rate
+            r0, r1, r2 = r0 + elapsed * d0, r1 + elapsed * d1, r2 + elapsed * d2
+            r3, r4, r5 = r3 + elapsed * d3, r4 + elapsed * d4, r5 + elapsed * d5
         if self._noisy:
-            raw += self._next_noise()
+            n0, n1, n2, n3, n4, n5 = self._next_noise()
+            r0, r1, r2, r3, r4, r5 = r0 + n0, r1 + n1, r2 + n2, r3 + n3, r4 + n4, r5 + n5
         if self._alpha < 1.0:
-            filtered = self._filtered
-            raw -= filtered
-            raw *= self._alpha
-            filtered += raw
-            raw = filtered.copy()
-        else:
-            raw = raw.copy()  # the caller owns its reading; the scratch stays ours
+            a = self._alpha
+            f0, f1, f2, f3, f4, f5 = self._filtered
+            r0, r1, r2 = f0 + a * (r0 - f0), f1 + a * (r1 - f1), f2 + a * (r2 - f2)
+            r3, r4, r5 = f3 + a * (r3 - f3), f4 + a * (r4 - f4), f5 + a * (r5 - f5)
+        raw = self._filtered = (r0, r1, r2, r3, r4, r5)
+        reading = np.array(raw)
         self.tick += 1
         if self.corrupt is not None:
-            raw = np.asarray(self.corrupt(self.tick - 1, raw), dtype=float)
-        return raw
+            reading = np.asarray(self.corrupt(self.tick - 1, reading), dtype=float)
+        return reading

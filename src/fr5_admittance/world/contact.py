@@ -25,7 +25,7 @@ class ContactState(NamedTuple):
         force_world: force (3,) [N] the surface exerts on the tool, in the world frame.
         normal_force: its normal part [N], >= 0 (pressing positive).
         depth: penetration [m], > 0 in contact (the negative signed distance).
-        normal_world: unit outward surface normal (3,) at the contact.
+        normal_world: unit outward surface normal at the contact, three floats.
         in_contact: whether the tip penetrates the surface.
         stiffness: the stiffness [N/m] used (0 out of contact).
     """
@@ -33,22 +33,29 @@ class ContactState(NamedTuple):
     force_world: np.ndarray
     normal_force: float
     depth: float
-    normal_world: np.ndarray
+    normal_world: tuple[float, float, float]
     in_contact: bool
     stiffness: float
 
 
 def wrench_about(
-    force_world: np.ndarray, p_application_world: np.ndarray, p_ref_world: np.ndarray
-) -> np.ndarray:
-    """Return the wrench (6,) ``[f, m]`` [N, N m] of a point force about ``p_ref_world``.
+    force_world: object, p_application_world: object, p_ref_world: object
+) -> tuple[float, ...]:
+    """Return the wrench ``(fx, fy, fz, mx, my, mz)`` [N, N m] of a point force about a point.
 
-    Scalar arithmetic: it runs every control tick, and ``np.cross`` on 3-vectors costs ~10x
-    more than these six products.
+    Each argument is a (3,) array or three floats. Scalar arithmetic: it runs every control
+    tick, and ``np.cross`` on 3-vectors costs ~10x more than these six products.
     """
-    fx, fy, fz = force_world.tolist()
-    rx, ry, rz = (p_application_world - p_ref_world).tolist()
-    return np.array([fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx])
+    fx, fy, fz = _floats(force_world)
+    ax, ay, az = _floats(p_application_world)
+    bx, by, bz = _floats(p_ref_world)
+    rx, ry, rz = ax - bx, ay - by, az - bz
+    return fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx
+
+
+def _floats(vector: object) -> object:
+    """A (3,) array as a list of floats; a sequence of floats as it is."""
+    return vector.tolist() if isinstance(vector, np.ndarray) else vector
 
 
 class SpringContact:
@@ -83,28 +90,27 @@ class SpringContact:
         self.slip_speed = positive("slip_speed", slip_speed, "m/s")
         self._slip_speed_sq = self.slip_speed * self.slip_speed
 
-    def wrench(self, t: float, p_tip_world: np.ndarray, v_tip_world: np.ndarray) -> ContactState:
+    def wrench(self, t: float, p_tip_world: np.ndarray, v_tip_world: object) -> ContactState:
         """Return the contact for the tip at ``p_tip_world`` [m] moving at ``v_tip_world`` [m/s].
 
-        Both vectors are (3,) in the world frame; ``t`` [s] feeds the stiffness law.
+        Both vectors are in the world frame: ``p_tip_world`` a (3,) array, ``v_tip_world`` a
+        (3,) array or three floats; ``t`` [s] feeds the stiffness law.
         """
         # scalar float arithmetic: cheaper than numpy on 3-vectors in the per-tick path
         distance, nx, ny, nz = self.surface.distance_normal_xyz(*p_tip_world.tolist())
         if distance >= 0.0:
-            return ContactState(np.zeros(3), 0.0, 0.0, np.array((nx, ny, nz)), False, 0.0)
+            return ContactState(np.zeros(3), 0.0, 0.0, (nx, ny, nz), False, 0.0)
         depth = -distance
         k = self.stiffness(t, p_tip_world)
-        vx, vy, vz = v_tip_world.tolist()
+        vx, vy, vz = _floats(v_tip_world)
         v_normal = nx * vx + ny * vy + nz * vz
         normal_force = k * depth - self.damping * v_normal
         if normal_force <= 0.0:
-            return ContactState(np.zeros(3), 0.0, depth, np.array((nx, ny, nz)), True, k)
+            return ContactState(np.zeros(3), 0.0, depth, (nx, ny, nz), True, k)
         fx, fy, fz = normal_force * nx, normal_force * ny, normal_force * nz
         if self.friction > 0.0:
             tx, ty, tz = vx - v_normal * nx, vy - v_normal * ny, vz - v_normal * nz
             speed_sq = tx * tx + ty * ty + tz * tz
             scale = self.friction * normal_force / math.sqrt(speed_sq + self._slip_speed_sq)
             fx, fy, fz = fx - scale * tx, fy - scale * ty, fz - scale * tz
-        return ContactState(
-            np.array((fx, fy, fz)), normal_force, depth, np.array((nx, ny, nz)), True, k
-        )
+        return ContactState(np.array((fx, fy, fz)), normal_force, depth, (nx, ny, nz), True, k)

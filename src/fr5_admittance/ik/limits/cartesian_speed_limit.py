@@ -36,6 +36,7 @@ class CartesianSpeedLimit(Limit):
         self.max_speed = positive("max_speed", max_speed, "m/s")
         self._h = np.full(ROWS, self.max_speed)
         self._lower = -self._h
+        self._bounds_written_to: np.ndarray | None = None
 
     @property
     def constraint_rows(self) -> int:
@@ -51,7 +52,9 @@ class CartesianSpeedLimit(Limit):
         return Constraint(self._linear_jacobian(robot).copy(), self._h.copy(), self._lower.copy())
 
     def write_rows(self, robot, dt, G, lower, upper, unbounded) -> None:
-        """Write the rows of :meth:`constraint` into the IK's buffers."""
+        """Write the rows of :meth:`constraint` into the IK's buffers (constant bounds once)."""
         np.copyto(G, self._linear_jacobian(robot))
-        np.copyto(lower, self._lower)
-        np.copyto(upper, self._h)
+        if upper is not self._bounds_written_to:  # the IK hands the same views every period
+            np.copyto(lower, self._lower)
+            np.copyto(upper, self._h)
+            self._bounds_written_to = upper

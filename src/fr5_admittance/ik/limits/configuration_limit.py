@@ -54,6 +54,7 @@ class ConfigurationLimit(Limit):
         n = self.indices.size
         self._dt = self._scale = 0.0
         self._scaled_q, self._lower_out, self._upper_out = np.zeros(n), np.zeros(n), np.zeros(n)
+        self._zeros = np.zeros(n)
         bad = np.flatnonzero(self.lower >= self.upper)
         if bad.size:
             joint = robot.joint_names[int(self.indices[bad[0]])]
@@ -64,13 +65,24 @@ class ConfigurationLimit(Limit):
 
     def bounds(self, robot: RobotModel, dt: float) -> Bounds:
         """Return the position-derived box on ``v`` [rad/s]; 0 on the outward side if outside."""
+        lower, upper = self._lower_out, self._upper_out
+        self._write(robot.q if self._all else robot.q[self.indices], dt, lower, upper)
+        return self._box(lower, upper)
+
+    def write_bounds(self, robot, dt, lower, upper, unbounded) -> bool:
+        """Write :meth:`bounds` into the IK's arrays: directly when every joint is limited."""
+        if not self._all:  # some joints unlimited: expand and make finite (the base class)
+            return super().write_bounds(robot, dt, lower, upper, unbounded)
+        self._write(robot.q, dt, lower, upper)
+        return True
+
+    def _write(self, q: np.ndarray, dt: float, lower: np.ndarray, upper: np.ndarray) -> None:
         if dt != self._dt:  # gain / dt times the limits, kept for the period in use
             scale = self.gain / dt
             self._dt, self._scale = dt, scale
             self._scaled_lower, self._scaled_upper = scale * self.lower, scale * self.upper
-        q = np.multiply(self._select(robot.q), self._scale, out=self._scaled_q)
-        upper = np.subtract(self._scaled_upper, q, out=self._upper_out)
-        np.maximum(upper, 0.0, out=upper)
-        lower = np.subtract(self._scaled_lower, q, out=self._lower_out)
-        np.minimum(lower, 0.0, out=lower)
-        return self._box(lower, upper)
+        scaled_q = np.multiply(q, self._scale, out=self._scaled_q)
+        np.subtract(self._scaled_upper, scaled_q, out=upper)
+        np.maximum(upper, self._zeros, out=upper)  # an array, not 0.0: no scalar conversion
+        np.subtract(self._scaled_lower, scaled_q, out=lower)
+        np.minimum(lower, self._zeros, out=lower)

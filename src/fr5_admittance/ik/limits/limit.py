@@ -99,6 +99,27 @@ class Limit:
         """Return general rows ``G v <= h``; inactive by default."""
         return Constraint()
 
+    def write_bounds(
+        self,
+        robot: RobotModel,
+        dt: float,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        unbounded: float,
+    ) -> bool:
+        """Write this limit's box into ``lower`` and ``upper`` (``nv``), made finite, in place.
+
+        The IK starts its intersection of boxes with the first limit's this way. Returns
+        False (and writes nothing) when the limit has no box; ``+-inf`` becomes
+        ``+-unbounded``. Limits override it to skip the intermediate arrays of :meth:`bounds`.
+        """
+        box = self.bounds(robot, dt)
+        if box is None:
+            return False
+        np.maximum(box.lower, -unbounded, out=lower)
+        np.minimum(box.upper, unbounded, out=upper)
+        return True
+
     def write_rows(
         self,
         robot: RobotModel,

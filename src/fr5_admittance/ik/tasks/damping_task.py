@@ -36,6 +36,7 @@ class DampingTask(Task):
 
     def add_to(self, robot: RobotModel, dt: float, total: ObjectiveSum) -> None:
         """Add :meth:`objective` into ``total``: ``cost^2`` on the diagonal, nothing to ``c``."""
+        total.materialise()
         total.diagonal += self._squared_cost(robot.nv)
 
     def __repr__(self) -> str:

@@ -66,6 +66,9 @@ class FrameTask(Task):
         self.damping = non_negative("damping", damping)
         self.T_world_target: pin.SE3 | None = None
         self.twist_target: np.ndarray | None = None
+        self._data = None  # the model data the frame was last looked up in (add_to)
+        self._dt = 0.0  # the period _rate_weight was made for (add_to)
+        self._Wr = np.zeros(6)
 
     def set_target(self, T_world_target: pin.SE3, twist_target: np.ndarray | None = None) -> None:
         """Set the target pose and, optionally, its velocity for feed-forward.
@@ -124,23 +127,34 @@ class FrameTask(Task):
         if self.T_world_target is None:
             raise TargetNotSet(f"FrameTask({self.frame!r}): call set_target() first")
         data = robot.data
-        fid = robot.frame_id(self.frame)
-        T_target_frame = self.T_world_target.actInv(data.oMf[fid])
-        e = pin.log6(T_target_frame).vector
+        if data is not self._data:  # a new model data: look the frame up again
+            self._data, self._fid = data, robot.frame_id(self.frame)
+            self._pose = data.oMf[self._fid]  # a reference: FK updates it in place
+        if dt != self._dt:  # W s with s = gain / dt, kept for the period in use
+            self._dt, self._rate_weight = dt, self.weight * (self.gain / dt)
+        T_target_frame = self.T_world_target.actInv(self._pose)
         Jlog = pin.Jlog6(T_target_frame)
-        J = pin.getFrameJacobian(robot.model, data, fid, pin.LOCAL)
-        WJ = np.multiply(Jlog, self._weight_rows).dot(J)
+        WJ = np.multiply(Jlog, self._weight_rows).dot(
+            pin.getFrameJacobian(robot.model, data, self._fid, pin.LOCAL)
+        )
         WJt = WJ.T
-        we = self.weight * e
-        total.H += WJt.dot(WJ)
-        total.diagonal += self.damping + self.lm_damping * we.dot(we)  # mu I
-        # r = -gain e / dt, so -W r = (gain / dt) W e: one product fewer per tick.
-        we *= self.gain / dt
+        # r = -gain e / dt, so c = -(W J)^T W r = (W J)^T (W s e)
+        e = pin.log6(T_target_frame).vector
+        Wr = np.multiply(e, self._rate_weight, out=self._Wr)
+        rate = self.gain / dt
+        We_sq = float(Wr.dot(Wr)) / (rate * rate)  # ||W e||^2 for the damping below
         if self.twist_target is not None:
             # The target moving with body twist nu_t changes e by -Jlog6 Ad(T_frame_target) nu_t.
             feed_forward = Jlog.dot(T_target_frame.inverse().action.dot(self.twist_target))
-            we -= self.weight * feed_forward
-        total.c += WJt.dot(we)
+            Wr -= self.weight * feed_forward
+        if total.empty:  # the first term: written, not added
+            np.dot(WJt, WJ, out=total.H)
+            np.dot(WJt, Wr, out=total.c)
+            total.empty = False
+        else:
+            total.H += WJt.dot(WJ)
+            total.c += WJt.dot(Wr)
+        total.diagonal += self.damping + self.lm_damping * We_sq  # mu I
 
     def __repr__(self) -> str:
         return (

@@ -31,6 +31,7 @@ class PostureTask(Task):
         self._cost = cost
         self.q_target: np.ndarray | None = None
         self._squared_weight = np.zeros(0)
+        self._dt = 0.0
         if q_target is not None:
             self.set_target(q_target)
 
@@ -40,6 +41,7 @@ class PostureTask(Task):
         weight = cost_vector("cost", self._cost, q_target.shape[0])
         self._squared_weight = weight * weight
         self._H = np.diag(self._squared_weight)  # constant: built once per target, not per tick
+        self._dt = 0.0  # the period _rate_weight was made for (add_to)
         self.q_target = q_target.copy()
 
     def error(self, robot: RobotModel) -> np.ndarray:
@@ -56,8 +58,10 @@ class PostureTask(Task):
     def add_to(self, robot: RobotModel, dt: float, total: ObjectiveSum) -> None:
         """Add :meth:`objective` into ``total``: ``H`` is diagonal, so only its diagonal."""
         e = self.error(robot)
-        e *= self._squared_weight
-        e *= self.gain / dt
+        if dt != self._dt:  # squared weight times gain / dt, kept for the period in use
+            self._dt, self._rate_weight = dt, self._squared_weight * (self.gain / dt)
+        e *= self._rate_weight
+        total.materialise()
         total.diagonal += self._squared_weight
         total.c += e
 

@@ -57,8 +57,7 @@ class Task(abc.ABC):
         arrays.
         """
         term = self.objective(robot, dt)
-        total.H += term.H
-        total.c += term.c
+        total.add(term.H, term.c)
 
 
 def cost_vector(name: str, cost: object, size: int) -> np.ndarray:
