@@ -72,6 +72,22 @@ def test_joint_subset(robot):
         VelocityLimit(robot, joints=["no_such_joint"])
 
 
+@pytest.mark.parametrize("joints", [None, ["j2", "j5"]])
+def test_written_box_is_the_box_made_finite(robot, joints):
+    """write_bounds (the IK's first box, in place) gives bounds() with +-inf as +-unbounded."""
+    rng = np.random.default_rng(2)
+    names = None if joints is None else [robot.joint_names[int(j[1]) - 1] for j in joints]
+    for limit in (ConfigurationLimit(robot, 0.01, joints=names), VelocityLimit(robot, 0.5, names)):
+        for _ in range(5):
+            robot.update(robot.random_configuration(rng))
+            box = limit.bounds(robot, DT)
+            lower, upper = np.full(robot.nv, np.nan), np.full(robot.nv, np.nan)
+            assert limit.write_bounds(robot, DT, lower, upper, 1e6)
+            np.testing.assert_array_equal(lower, np.maximum(box.lower, -1e6))
+            np.testing.assert_array_equal(upper, np.minimum(box.upper, 1e6))
+    assert not Limit(robot).write_bounds(robot, DT, lower, upper, 1e6)  # no box: nothing
+
+
 @pytest.mark.parametrize("solver", ["daqp", "osqp"])
 def test_far_limit_is_inactive_near_limit_is_exact(robot, solver):
     target = robot.home.copy()

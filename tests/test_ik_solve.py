@@ -5,19 +5,26 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+import qpsolvers
 
 from fr5_admittance.errors import InvalidParameter, NoSolutionFound
 from fr5_admittance.ik import (
+    AccelerationLimit,
+    CartesianSpeedLimit,
     ConfigurationLimit,
     Constraint,
+    DampingTask,
     DiffIK,
     FrameTask,
     Limit,
+    Objective,
     PostureTask,
+    Task,
     VelocityLimit,
     build_ik,
     solve_ik,
 )
+from fr5_admittance.ik.settings import SOLVER_SETTINGS
 from fr5_admittance.robot.fr5 import load_robot
 
 DT = 0.008  # FR5 ServoJ period [s]
@@ -84,6 +91,53 @@ def test_persistent_path_matches_qpsolvers_path(robot, solver):
         np.testing.assert_allclose(ik.problem().P, problem.P, atol=1e-12)
         reference = solve_ik(robot, [task, posture], limits, DT, solver=solver)
         np.testing.assert_allclose(fast, reference, atol=tolerance)
+
+
+class _ObjectiveOnlyTask(Task):
+    """A task that only implements objective(): the IK must add it through the default path."""
+
+    def objective(self, robot, dt):
+        return Objective(np.diag(np.arange(1.0, robot.nv + 1.0)), np.linspace(-1.0, 1.0, robot.nv))
+
+
+@pytest.mark.filterwarnings("ignore:Converted matrix")  # qpsolvers' note for OSQP's reference
+@pytest.mark.parametrize("order", ["frame first", "posture first", "custom first"])
+@pytest.mark.parametrize("solver", ["daqp", "osqp"])
+def test_persistent_assembly_equals_build_ik_whatever_the_order(robot, solver, order):
+    """The fast path writes the first term and adds the rest, writes the first box in place and
+    keeps the tool-speed rows two-sided: the same QP as build_ik's sums and stacks."""
+    rng = np.random.default_rng(5)
+    frame = FrameTask("tool_tip", 1.0, [1.0, 1.0, 0.5], gain=0.5)
+    posture = PostureTask(1e-2, start(robot))
+    custom = _ObjectiveOnlyTask()
+    tasks = {
+        "frame first": [frame, posture, DampingTask(1e-3)],
+        "posture first": [posture, frame],
+        "custom first": [custom, frame],
+    }[order]
+    limits = [
+        ConfigurationLimit(robot, margin=0.01),
+        VelocityLimit(robot, 0.5),
+        AccelerationLimit(robot, 500.0),  # a box around v_prev (not resting), wide enough
+        # that random jumps between configurations stay feasible with the speed rows
+        CartesianSpeedLimit(robot, "tool_tip", 0.05),
+    ]
+    ik = DiffIK(robot, tasks, limits, DT, solver=solver)
+    for _ in range(5):
+        robot.update(robot.random_configuration(rng, margin=0.05))
+        frame.set_target(robot.frame_pose("tool_tip") * pin.exp6(rng.normal(0.0, 0.2, 6)))
+        reference = build_ik(robot, tasks, limits, DT)  # before step() records v
+        expected = qpsolvers.solve_problem(
+            reference, solver=solver, **SOLVER_SETTINGS.get(solver, {})
+        )
+        fast = ik.step().v
+        mine = ik.problem()
+        for name in ("P", "q", "G", "h", "lb", "ub"):
+            np.testing.assert_allclose(getattr(mine, name), getattr(reference, name), atol=1e-9)
+        assert mine.G.shape[0] == 6  # three two-sided rows, each bounded on both sides
+        np.testing.assert_allclose(fast, expected.x, atol=SOLUTION_TOLERANCE[solver])
+        speed = np.abs(robot.frame_jacobian("tool_tip", pin.LOCAL_WORLD_ALIGNED)[:3] @ fast)
+        assert speed.max() <= 0.05 + 1e-6
 
 
 def test_wrist_singularity_is_crossed_with_bounded_velocity(robot):

@@ -209,11 +209,16 @@ class ArmLoop:
         retract_step = 0.0 if sup is None else sup.settings.retract_speed * dt
         log.meta.update(status="completed")
         v_zero = np.zeros(robot.nv)
+        model, actual = robot.model, self._actual
+        tool_id, sensor_id = self._tool_id, self._sensor_id
+        forward_kinematics, update_frame = pin.forwardKinematics, pin.updateFramePlacement
         for k in range(ticks):
             t = k * dt
             flags = 0
-            # 1-2. actual tool, contact, sensor
-            self._actual_frames(q)
+            # 1-2. actual tool (FK refreshes the live views p_tip, R_sensor, ...), contact, sensor
+            forward_kinematics(model, actual, q)
+            update_frame(model, actual, tool_id)
+            update_frame(model, actual, sensor_id)
             x, y, z = tip = p_tip.tolist()
             v_tip = ((x - x_prev) * inv_dt, (y - y_prev) * inv_dt, (z - z_prev) * inv_dt)
             x_prev, y_prev, z_prev = tip
@@ -229,7 +234,7 @@ class ArmLoop:
                     flags |= SAFETY_HELD_READING
                 if retract is None:
                     sup.force(k, f_measured)
-                    sup.workspace(k, p_tip)
+                    sup.workspace(k, tip)
                     if sup.status in RETRACT_STATUSES:
                         j = min(k + 1, ticks - 1)
                         retract = (j, e_prev, n_out_at[j])

@@ -330,9 +330,9 @@ class Supervisor:
             clamped = max(clamped, e_prev - self.settings.approach_speed * self.dt)
         return clamped
 
-    def workspace(self, tick: int, p_tip: np.ndarray) -> None:
-        """Trip ``workspace_violation`` if the tool tip [m] is outside the box."""
-        x, y, z = p_tip.tolist()
+    def workspace(self, tick: int, p_tip: object) -> None:
+        """Trip ``workspace_violation`` if the tool tip [m] ((3,) array or floats) is outside."""
+        x, y, z = p_tip.tolist() if isinstance(p_tip, np.ndarray) else p_tip
         (x0, y0, z0), (x1, y1, z1) = self._low, self._high
         if not (x0 <= x <= x1 and y0 <= y <= y1 and z0 <= z <= z1):
             self.trip(

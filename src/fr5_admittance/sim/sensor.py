@@ -30,7 +30,7 @@ Corruption = Callable[[int, np.ndarray], np.ndarray]
 
 def pressing_force(wrench_sensor: np.ndarray) -> float:
     """Return the pressing force [N] along the tool z axis: ``-F_z``, positive when pressing."""
-    return -float(wrench_sensor[2])
+    return -wrench_sensor.item(2)
 
 
 def _six(name: str, value: object) -> np.ndarray:

@@ -62,17 +62,18 @@ class JointServo:
         if q0.ndim != 1:
             raise InvalidParameter("q0", q0, "a 1-D array of joint positions [rad]")
         self.q = q0.copy()
-        self._line = np.tile(q0, (self.delay_ticks + 1, 1))
+        self._line = [q0.copy() for _ in range(self.delay_ticks + 1)]  # ring of commands
         self._head = 0
+        self._ideal = self.kind == "ideal"
 
     def step(self, q_cmd: np.ndarray) -> np.ndarray:
         """Send this tick's command ``q_cmd`` [rad]; return the joint positions after it."""
         line = self._line
-        line[self._head] = q_cmd
-        self._head = (self._head + 1) % line.shape[0]
+        line[self._head] = np.array(q_cmd, dtype=float)  # a copy: the caller may reuse q_cmd
+        self._head = (self._head + 1) % len(line)
         q_target = line[self._head]  # the command sent delay_ticks ticks ago
-        if self.kind == "ideal":
-            self.q = q_target.copy()
+        if self._ideal:
+            self.q = q_target  # the ring's own copy, replaced (never changed) when reused
         else:
             self.q += self._gain * (q_target - self.q)
         return self.q.copy()
