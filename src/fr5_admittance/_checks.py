@@ -9,7 +9,7 @@ import numpy as np
 
 from .errors import InvalidParameter
 
-__all__ = ["finite", "finite_array", "in_range", "non_negative", "one_of", "positive"]
+__all__ = ["count", "finite", "finite_array", "in_range", "non_negative", "one_of", "positive"]
 
 
 def _as_float(name: str, value: object, allowed: str) -> float:
@@ -45,6 +45,15 @@ def non_negative(name: str, value: object, unit: str = "") -> float:
     if number < 0.0:
         raise InvalidParameter(name, value, allowed)
     return number
+
+
+def count(name: str, value: object, minimum: int = 1) -> int:
+    """Return ``value`` as an int >= ``minimum`` (a whole number, not a bool)."""
+    allowed = f"a whole number >= {minimum}"
+    number = _as_float(name, value, allowed)
+    if not number.is_integer() or number < minimum:
+        raise InvalidParameter(name, value, allowed)
+    return int(number)
 
 
 def in_range(

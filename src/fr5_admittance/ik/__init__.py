@@ -1,4 +1,4 @@
-"""QP differential IK on Pinocchio: tasks (``Objective(H, c)``), limits (boxes, ``G v <= h``).
+"""QP differential IK on Pinocchio: tasks (``Objective(H, c)``), limits (boxes, ``l <= G v <= h``).
 
 The decision variable is the joint velocity ``v`` [rad/s] over one control period ``dt``:
 :func:`build_ik` assembles the QP (inspectable), :func:`solve_ik` solves it through qpsolvers

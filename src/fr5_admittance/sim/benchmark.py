@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import positive
+from .._checks import count
 from ..config import scenario_path
 from ..errors import InvalidParameter
 from ..ik.backends import available
@@ -80,9 +80,7 @@ def run_loop_benchmark(
     ``median_all_us`` and ``p99_all_us`` (every round pooled), ``round_medians_us``,
     ``ticks`` (per round) and ``rounds``.
     """
-    for name, value in (("ticks", ticks), ("rounds", rounds)):
-        if int(positive(name, value)) != value:
-            raise InvalidParameter(name, value, "a whole number >= 1")
+    ticks, rounds = count("ticks", ticks), count("rounds", rounds)
     names = solvers or [s for s in LOOP_SOLVERS if s in available()]
     for name in names:
         if name not in available():

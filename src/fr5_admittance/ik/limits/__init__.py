@@ -1,4 +1,4 @@
-"""IK limits: each yields a box on the joint velocity (and optionally ``G v <= h`` rows)."""
+"""IK limits: each yields a box on the joint velocity (and optionally ``l <= G v <= h`` rows)."""
 
 from .acceleration_limit import AccelerationLimit
 from .cartesian_speed_limit import CartesianSpeedLimit

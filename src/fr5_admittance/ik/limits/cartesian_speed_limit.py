@@ -1,4 +1,4 @@
-"""Keep the tool's linear speed under a limit: general rows ``G v <= h`` from its Jacobian."""
+"""Keep the tool's linear speed under a limit: rows ``-s <= J_lin v <= s`` from its Jacobian."""
 
 from __future__ import annotations
 

@@ -1,8 +1,11 @@
 """Base class of IK limits: a limit bounds the joint velocity ``v`` [rad/s] for this period.
 
 A limit yields a box ``Bounds(lower, upper)`` on ``v`` and, where a box cannot say it (a
-Cartesian tool-speed limit, say), general rows ``Constraint(G, h)`` with ``G v <= h``. The
-joint-subset bookkeeping every joint-space limit needs lives here, once.
+Cartesian tool-speed limit, say), general rows ``Constraint(G, h, lower)``:
+``lower <= G v <= h``. The joint-subset bookkeeping every joint-space limit needs lives here,
+once. The IK's per-tick path asks limits to write into its own buffers
+(:meth:`Limit.write_bounds`, :meth:`Limit.write_rows`); the defaults go through
+:meth:`Limit.bounds` and :meth:`Limit.constraint`, so a new limit needs only those.
 
 Boxes are intersected in order of :attr:`Limit.priority` (lower first). Safety limits
 (position, velocity) have priority 0 and always admit ``v = 0``, so their intersection is
@@ -96,7 +99,7 @@ class Limit:
         return None
 
     def constraint(self, robot: RobotModel, dt: float) -> Constraint:
-        """Return general rows ``G v <= h``; inactive by default."""
+        """Return general rows ``lower <= G v <= h``; inactive by default."""
         return Constraint()
 
     def write_bounds(
