@@ -141,13 +141,12 @@ class ArmLoop:
         # the force loop presses with the set force in the in-contact phases, else with 0 N
         pressing = np.isin(self.path.phase, [int(p) for p in IN_CONTACT_PHASES])
         self._f_desired = np.where(pressing, self.force, 0.0).tolist()
-        # per-tick lookups prepared once: the outward normal of the planned surface (minus
-        # the tool z axis) and the planned points, as arrays and as Python floats
-        self._R_world_tool = np.ascontiguousarray(self.path.R_world_tool)
+        # per-tick lookups prepared once (a list index costs a fraction of an array index):
+        # the planned orientations, points and outward normals (minus the tool z axis)
+        self._R_world_tool = list(np.ascontiguousarray(self.path.R_world_tool))  # (3, 3) views
         self._p_world = np.ascontiguousarray(self.path.p_world, dtype=float)
-        self._n_out = np.ascontiguousarray(-self._R_world_tool[:, :, 2])
         self._p_world_floats = self._p_world.tolist()
-        self._n_out_floats = self._n_out.tolist()
+        self._n_out_floats = (-np.asarray(self.path.R_world_tool)[:, :, 2]).tolist()
         self._phase = np.asarray(self.path.phase).tolist()
 
     def _actual_frames(self, q: np.ndarray) -> None:
@@ -180,7 +179,7 @@ class ArmLoop:
         contact, sup = self.contact, self.supervisor
         robot = self.robot
         f_desired_at, phase_at = self._f_desired, self._phase
-        R_world_tool, p_world, n_out_at = self._R_world_tool, self._p_world, self._n_out
+        R_world_tool, p_world = self._R_world_tool, self._p_world
         p_world_floats, n_out_floats = self._p_world_floats, self._n_out_floats
         controller.reset()
         if sup is not None:
@@ -204,7 +203,7 @@ class ArmLoop:
         T_target = pin.SE3(R_world_tool[0], p_world[0])
         task.set_target(T_target)
         e_prev = 0.0
-        retract = None  # (path index, correction, normal) held while retracting
+        retract = None  # (path index, correction) held while retracting
         lift = 0.0
         retract_step = 0.0 if sup is None else sup.settings.retract_speed * dt
         log.meta.update(status="completed")
@@ -236,8 +235,7 @@ class ArmLoop:
                     sup.force(k, f_measured)
                     sup.workspace(k, tip)
                     if sup.status in RETRACT_STATUSES:
-                        j = min(k + 1, ticks - 1)
-                        retract = (j, e_prev, n_out_at[j])
+                        retract = (min(k + 1, ticks - 1), e_prev)
             j = min(k + 1, ticks - 1)
             if retract is None:
                 # 3. force controller along the tool axis
@@ -255,18 +253,18 @@ class ArmLoop:
                     if e_safe != e:
                         flags |= SAFETY_CLAMPED
                         e = e_safe
-                # 4. commanded tool pose for the next tick
-                n_out = n_out_at[j]
                 phase = phase_at[k]
             else:  # retracting along the held normal after an abort
                 flags |= SAFETY_RETRACT
-                j, e_hold, n_out = retract
+                j, e_hold = retract
                 lift = min(lift + retract_step, sup.settings.retract_distance)
                 e = e_hold + lift
                 f_desired = 0.0
                 phase = int(Phase.RETRACT)
+            # 4. commanded tool pose for the next tick: the path point shifted by e along the
+            # planned surface's outward normal (while retracting: the held point and normal)
             px, py, pz = p_world_floats[j]
-            nx, ny, nz = n_out_floats[j]  # == n_out, also while retracting (j is held)
+            nx, ny, nz = n_out_floats[j]
             tx, ty, tz = px + e * nx, py + e * ny, pz + e * nz
             task.move_target(R_world_tool[j], np.array((tx, ty, tz)))
             # 5. IK from the commanded joints (kinematics updated at the end of last tick)
