@@ -29,6 +29,8 @@ class CartesianSpeedLimit(Limit):
         max_speed: speed limit per world axis [m/s].
     """
 
+    admits_rest = True  # no box at all, and its rows admit v = 0
+
     def __init__(self, robot: RobotModel, frame: str, max_speed: float) -> None:
         super().__init__(robot)
         self.frame = frame
