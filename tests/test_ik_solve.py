@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -256,6 +258,33 @@ def test_fallback_solver_is_used_when_the_primary_fails(robot):
     np.testing.assert_allclose(result.v, expected, atol=1e-8)
     v = solve_ik(robot, [task], limits, DT, solver="osqp", fallback="daqp", max_iter=1)
     np.testing.assert_allclose(v, expected, atol=1e-8)
+
+
+def test_ctrl_c_caught_by_osqp_is_handed_back_not_solved_around(robot):
+    """OSQP stops on SIGINT and reports it as a status; the IK must raise KeyboardInterrupt
+    rather than try its fallback, or a Ctrl-C during a solve is lost."""
+    import osqp
+
+    class _Interrupted:  # the extension object as after a SIGINT mid-solve
+        def __init__(self, raw):
+            self._raw = raw
+
+        def __getattr__(self, name):
+            return getattr(self._raw, name)
+
+        info = SimpleNamespace(
+            status_val=osqp.SolverStatus.OSQP_SIGINT, status="interrupted", iter=1
+        )
+
+    robot.update(start(robot))
+    task = PostureTask(1.0, start(robot))
+    ik = DiffIK(robot, [task], safety_limits(robot), DT, solver="osqp", fallback="daqp")
+    ik.step()  # OSQP set up
+    backend = ik._backends[0]
+    assert backend._raw is not None, "osqp >= 1.0 gives the extension object"
+    backend._raw = _Interrupted(backend._raw)
+    with pytest.raises(KeyboardInterrupt):
+        ik.step()
 
 
 def test_unknown_solver_is_refused(robot):

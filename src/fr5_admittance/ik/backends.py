@@ -104,6 +104,7 @@ class OsqpBackend(Backend):
         self._solver = None
         self._raw = None
         self._solved = osqp.SolverStatus.OSQP_SOLVED
+        self._interrupted = osqp.SolverStatus.OSQP_SIGINT
 
     def _setup(self, Px: np.ndarray, c: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
         nv, m = self.nv, self.m
@@ -146,6 +147,11 @@ class OsqpBackend(Backend):
         else:
             result = self._solver.solve(raise_error=False)
             info, x = result.info, result.x
+        if info.status_val == self._interrupted:
+            # OSQP listens for SIGINT while it solves and takes a Ctrl-C meant for the run as
+            # its own stop signal; hand it back, or the fallback would solve on and the run
+            # would ignore the user (seen in tests/test_sigint.py once ticks got fast)
+            raise KeyboardInterrupt("interrupted while OSQP was solving")
         solved = info.status_val == self._solved
         return BackendResult(np.array(x) if solved else None, str(info.status), int(info.iter))
 
