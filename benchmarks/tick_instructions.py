@@ -16,13 +16,7 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
-from fr5_admittance.config import scenario_path
-from fr5_admittance.planning import Phase
-from fr5_admittance.sim.arm_settings import POLISH_SCHEMA
-from fr5_admittance.sim.benchmark import BENCHMARK_SCENARIO, WARMUP_TICKS
-from fr5_admittance.sim.scenario import build
+from fr5_admittance.sim.benchmark import time_round
 
 
 def main() -> None:
@@ -30,19 +24,7 @@ def main() -> None:
     parser.add_argument("--extra", type=int, default=0, help="polishing ticks after warm-up")
     parser.add_argument("--solver", default="daqp")
     args = parser.parse_args()
-    config = POLISH_SCHEMA.load(scenario_path(BENCHMARK_SCENARIO), [f'ik.solver="{args.solver}"'])
-    loop = build(config)
-    first = int(np.flatnonzero(np.asarray(loop.path.phase) == int(Phase.POLISH))[0])
-    stop = first + WARMUP_TICKS + args.extra
-
-    def on_tick(k: int, _arrays: dict) -> None:
-        if k + 1 >= stop:
-            raise StopIteration
-
-    try:
-        loop.run(on_tick=on_tick)
-    except StopIteration:
-        pass
+    time_round(args.solver, args.extra)  # the ticks bench loop times, and no more
 
 
 if __name__ == "__main__":

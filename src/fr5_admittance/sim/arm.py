@@ -144,13 +144,12 @@ class ArmLoop:
         # per-tick lookups prepared once (a list index costs a fraction of an array index):
         # the planned orientations, points and outward normals (minus the tool z axis)
         self._R_world_tool = list(np.ascontiguousarray(self.path.R_world_tool))  # (3, 3) views
-        self._p_world = np.ascontiguousarray(self.path.p_world, dtype=float)
-        self._p_world_floats = self._p_world.tolist()
+        self._p_world_floats = np.asarray(self.path.p_world, dtype=float).tolist()
         self._n_out_floats = (-np.asarray(self.path.R_world_tool)[:, :, 2]).tolist()
         self._phase = np.asarray(self.path.phase).tolist()
 
     def _actual_frames(self, q: np.ndarray) -> None:
-        """Forward kinematics of the actual joints: refreshes the tool and sensor poses."""
+        """FK of the actual joints: refreshes the tool and sensor poses (and their views)."""
         model, data = self.robot.model, self._actual
         pin.forwardKinematics(model, data, q)
         pin.updateFramePlacement(model, data, self._tool_id)
@@ -179,7 +178,7 @@ class ArmLoop:
         contact, sup = self.contact, self.supervisor
         robot = self.robot
         f_desired_at, phase_at = self._f_desired, self._phase
-        R_world_tool, p_world = self._R_world_tool, self._p_world
+        R_world_tool = self._R_world_tool
         p_world_floats, n_out_floats = self._p_world_floats, self._n_out_floats
         controller.reset()
         if sup is not None:
@@ -200,24 +199,18 @@ class ArmLoop:
         x_prev, y_prev, z_prev = p_tip.tolist()
         inv_dt = 1.0 / dt
         every = max(1, ticks // 100)
-        T_target = pin.SE3(R_world_tool[0], p_world[0])
-        task.set_target(T_target)
+        task.set_target(pin.SE3(R_world_tool[0], np.array(p_world_floats[0])))
         e_prev = 0.0
         retract = None  # (path index, correction) held while retracting
         lift = 0.0
         retract_step = 0.0 if sup is None else sup.settings.retract_speed * dt
         log.meta.update(status="completed")
         v_zero = np.zeros(robot.nv)
-        model, actual = robot.model, self._actual
-        tool_id, sensor_id = self._tool_id, self._sensor_id
-        forward_kinematics, update_frame = pin.forwardKinematics, pin.updateFramePlacement
         for k in range(ticks):
             t = k * dt
             flags = 0
             # 1-2. actual tool (FK refreshes the live views p_tip, R_sensor, ...), contact, sensor
-            forward_kinematics(model, actual, q)
-            update_frame(model, actual, tool_id)
-            update_frame(model, actual, sensor_id)
+            self._actual_frames(q)
             x, y, z = tip = p_tip.tolist()
             v_tip = ((x - x_prev) * inv_dt, (y - y_prev) * inv_dt, (z - z_prev) * inv_dt)
             x_prev, y_prev, z_prev = tip

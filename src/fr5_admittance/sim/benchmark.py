@@ -35,6 +35,7 @@ __all__ = [
     "DEFAULT_TICKS",
     "format_table",
     "run_loop_benchmark",
+    "time_round",
 ]
 
 #: The scenario timed, and how many ticks of it (after warm-up) per round and solver.
@@ -47,8 +48,8 @@ WARMUP_TICKS = 100
 LOOP_SOLVERS = ("osqp", "proxqp", "daqp", "quadprog")
 
 
-def _time_round(solver: str, ticks: int) -> np.ndarray:
-    """Return the durations [us] of ``ticks`` polishing ticks of one fresh run."""
+def time_round(solver: str, ticks: int) -> np.ndarray:
+    """Return the durations [us] of ``ticks`` polishing ticks of one fresh run (it stops there)."""
     config = POLISH_SCHEMA.load(scenario_path(BENCHMARK_SCENARIO), [f'ik.solver="{solver}"'])
     loop = build(config)
     stamps = np.zeros(loop.ticks + 1)
@@ -90,7 +91,7 @@ def run_loop_benchmark(
     samples: dict[str, list[np.ndarray]] = {name: [] for name in names}
     for _ in range(rounds):
         for name in names:
-            samples[name].append(_time_round(name, ticks))
+            samples[name].append(time_round(name, ticks))
     rows = []
     for name in names:
         medians = [float(np.median(durations)) for durations in samples[name]]

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import finite, non_negative, positive
+from .._checks import finite, float_values, non_negative, positive
 from ..errors import InvalidParameter
 
 __all__ = [
@@ -332,7 +332,7 @@ class Supervisor:
 
     def workspace(self, tick: int, p_tip: object) -> None:
         """Trip ``workspace_violation`` if the tool tip [m] ((3,) array or floats) is outside."""
-        x, y, z = p_tip.tolist() if isinstance(p_tip, np.ndarray) else p_tip
+        x, y, z = float_values(p_tip)
         (x0, y0, z0), (x1, y1, z1) = self._low, self._high
         if not (x0 <= x <= x1 and y0 <= y <= y1 and z0 <= z <= z1):
             self.trip(

@@ -18,7 +18,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .._checks import finite_array, non_negative, positive
+from .._checks import finite_array, float_values, non_negative, positive
 from ..errors import InvalidParameter
 
 __all__ = ["ForceTorqueSensor", "pressing_force"]
@@ -162,9 +162,7 @@ class ForceTorqueSensor:
                 axes, moments about the sensor origin.
             R_world_sensor: orientation (3, 3) of the sensor frame in the world.
         """
-        fx, fy, fz, mx, my, mz = (
-            wrench_world.tolist() if isinstance(wrench_world, np.ndarray) else wrench_world
-        )
+        fx, fy, fz, mx, my, mz = float_values(wrench_world)
         (xx, xy, xz), (yx, yy, yz), (zx, zy, zz) = R_world_sensor.tolist()
         # [R^T f, R^T m]: the wrench in sensor axes
         line = self._line

@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import non_negative, positive
+from .._checks import float_values, non_negative, positive
 from .stiffness import Stiffness, as_stiffness
 from .surface import Surface
 
@@ -46,16 +46,11 @@ def wrench_about(
     Each argument is a (3,) array or three floats. Scalar arithmetic: it runs every control
     tick, and ``np.cross`` on 3-vectors costs ~10x more than these six products.
     """
-    fx, fy, fz = _floats(force_world)
-    ax, ay, az = _floats(p_application_world)
-    bx, by, bz = _floats(p_ref_world)
+    fx, fy, fz = float_values(force_world)
+    ax, ay, az = float_values(p_application_world)
+    bx, by, bz = float_values(p_ref_world)
     rx, ry, rz = ax - bx, ay - by, az - bz
     return fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx
-
-
-def _floats(vector: object) -> object:
-    """A (3,) array as a list of floats; a sequence of floats as it is."""
-    return vector.tolist() if isinstance(vector, np.ndarray) else vector
 
 
 class SpringContact:
@@ -102,7 +97,7 @@ class SpringContact:
             return ContactState(np.zeros(3), 0.0, 0.0, (nx, ny, nz), False, 0.0)
         depth = -distance
         k = self.stiffness(t, p_tip_world)
-        vx, vy, vz = _floats(v_tip_world)
+        vx, vy, vz = float_values(v_tip_world)
         v_normal = nx * vx + ny * vy + nz * vz
         normal_force = k * depth - self.damping * v_normal
         if normal_force <= 0.0:

@@ -71,13 +71,8 @@ class CylinderSection(Surface):
         ds = -self._sign * s / root
         return self._sign * (root - self.radius), ds * self._bx, ds * self._by
 
-    def distance_and_normal(self, p_world: np.ndarray) -> tuple[float, np.ndarray]:
-        """Exact signed distance [m] to the cylinder and the outward normal (3,)."""
-        d, nx, ny, nz = self.distance_normal_xyz(*np.asarray(p_world, dtype=float).tolist())
-        return d, np.array((nx, ny, nz))
-
     def distance_normal_xyz(self, x: float, y: float, z: float) -> tuple[float, ...]:
-        """:meth:`distance_and_normal` of the world point ``(x, y, z)`` [m], as floats."""
+        """Exact signed distance [m] to the cylinder and the outward normal, as floats."""
         x, y, z = self._to_part(x, y, z)
         s = self._bx * x + self._by * y
         w = z + self._sign * self.radius  # height above (convex) / below (concave) the axis

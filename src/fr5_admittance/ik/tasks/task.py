@@ -21,7 +21,7 @@ from ...errors import Fr5AdmittanceError, InvalidParameter
 from ...robot import RobotModel
 from ..types import Objective, ObjectiveSum
 
-__all__ = ["Task", "TargetNotSet", "weighted_least_squares"]
+__all__ = ["Task", "TargetNotSet"]
 
 #: Default task gain: dead-beat, the whole error is commanded away in one period.
 DEFAULT_GAIN = 1.0
@@ -73,25 +73,3 @@ def cost_vector(name: str, cost: object, size: int) -> np.ndarray:
     if not np.all(np.isfinite(array)) or np.any(array < 0.0):
         raise InvalidParameter(name, cost, "finite values >= 0")
     return array
-
-
-def weighted_least_squares(
-    J: np.ndarray, r: np.ndarray, weight: np.ndarray, mu: float
-) -> Objective:
-    """Return the objective of ``1/2 ||diag(weight) (J v - r)||^2 + 1/2 mu ||v||^2``.
-
-    Args:
-        J: task Jacobian, ``k x nv``.
-        r: desired task rate, length ``k``.
-        weight: per-coordinate cost, length ``k``.
-        mu: Tikhonov damping on ``v`` (>= 0).
-    """
-    WJ = J * weight[:, None]
-    WJt = WJ.T
-    H = WJt @ WJ
-    if mu > 0.0:
-        diagonal = np.einsum("ii->i", H)  # a writable view of H's diagonal
-        diagonal += mu
-    c = WJt @ (weight * r)
-    np.negative(c, out=c)
-    return Objective(H, c)
