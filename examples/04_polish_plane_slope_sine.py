@@ -18,7 +18,7 @@ from fr5_admittance.sim.scenario import build, summarise
 SCENARIOS = ("paper-plane", "paper-slope", "paper-sine")
 CONTROLLERS = ("AC", "AAC", "TD+AAC")
 #: Smoke mode: a 50 mm pass at 1 ms (same integral gain K_I = sigma/dt = 20 1/s).
-SMOKE_SETS = ("path.length=0.05", "sim.dt=0.001", "controller.ki=20.0")
+SMOKE_SETS = ("path.length=0.05", "sim.dt=0.001", "controller.ki=20.0", "sim.steady_window=0.2")
 
 
 def main() -> None:

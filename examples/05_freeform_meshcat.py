@@ -18,7 +18,13 @@ from fr5_admittance.sim.scenario import build, summarise
 from fr5_admittance.viz.run import live_view_for, replay_loop
 
 #: Smoke mode: two 20 mm passes, a short dwell, 2 ms control (same K_I).
-SMOKE_SETS = ("path.length=0.02", "path.width=0.025", "path.dwell=0.1", "sim.dt=0.002")
+SMOKE_SETS = (
+    "path.length=0.02",
+    "path.width=0.025",
+    "path.dwell=0.5",
+    "sim.dt=0.002",
+    "sim.steady_window=0.5",
+)
 
 
 def main() -> None:

@@ -14,7 +14,7 @@ from fr5_admittance.sim.scenario import build, summarise
 
 PAPER_PEAK = {"AAC": 15.8, "TD+AAC": 12.0}  # [N] Section V.B
 #: Smoke mode: two 20 mm passes.
-SMOKE_SETS = ("path.length=0.02", "path.width=0.02")
+SMOKE_SETS = ("path.length=0.02", "path.width=0.02", "sim.steady_window=1.0")
 
 
 def main() -> None:

@@ -9,7 +9,7 @@ import pytest
 from fr5_admittance.cli import main
 from fr5_admittance.sim.log import load_log
 
-SHORT = ['path.kind="line"', "path.length=0.01", "path.dwell=0.3"]
+SHORT = ['path.kind="line"', "path.length=0.01", "path.dwell=0.3", "sim.steady_window=0.3"]
 KEYS = {
     "scenario",
     "controller",
@@ -43,7 +43,9 @@ def test_polish_json_has_every_key_and_exits_0(tmp_path, capsys):
     assert summary["scenario"] == "fr5-experiment" and summary["controller"] == "TD+AAC"
     _, meta = load_log(summary["files"]["log_npz"])
     assert meta["status"] == "completed"
-    saved = json.loads((tmp_path / "fr5-experiment-TDAAC" / "summary.json").read_text())
+    saved = json.loads(
+        (tmp_path / "fr5-experiment-fr5-kinematic-TDAAC" / "summary.json").read_text()
+    )
     assert saved["status"] == "completed"
 
 
@@ -63,7 +65,7 @@ def test_a_path_outside_the_workspace_is_rejected_before_the_run(tmp_path, capsy
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2
     assert len(err) == 1 and "tick 0" in err[0] and "workspace" in err[0]
-    assert not (tmp_path / "fr5-experiment-TDAAC").exists()
+    assert not (tmp_path / "fr5-experiment-fr5-kinematic-TDAAC").exists()
 
 
 def test_a_path_out_of_reach_midway_names_its_first_bad_waypoint(tmp_path, capsys):
@@ -89,7 +91,12 @@ def test_a_run_that_fails_midway_still_saves_its_ticks(tmp_path, monkeypatch):
 
     monkeypatch.setattr(ArmLoop, "run", failing)
     with pytest.raises(RuntimeError, match="saved in"):
-        run_polish("fr5-experiment", ("path.length=0.01",), out=tmp_path, quiet=True)
-    channels, meta = load_log(tmp_path / "fr5-experiment-TDAAC" / "log.npz")
+        run_polish(
+            "fr5-experiment",
+            ("path.length=0.01", "sim.steady_window=1"),
+            out=tmp_path,
+            quiet=True,
+        )
+    channels, meta = load_log(tmp_path / "fr5-experiment-fr5-kinematic-TDAAC" / "log.npz")
     assert len(channels["t"]) == 51
     assert meta["status"] == "failed" and meta["reason"] == "injected"

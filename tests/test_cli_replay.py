@@ -11,13 +11,13 @@ import pytest
 
 from fr5_admittance.cli import main
 from fr5_admittance.commands.polish import run_polish
-from fr5_admittance.config import scenario_path
+from fr5_admittance.config import flatten, scenario_path
 from fr5_admittance.sim.arm_settings import POLISH_SCHEMA
 from fr5_admittance.sim.log import load_log
 from fr5_admittance.sim.scenario import build
-from fr5_admittance.viz.run import flatten_settings, live_view_for, replay_arrays
+from fr5_admittance.viz.run import live_view_for, replay_arrays
 
-SHORT = ("path.length=0.02", "sim.dt=0.001", "controller.ki=20.0")
+SHORT = ("path.length=0.02", "sim.dt=0.001", "controller.ki=20.0", "sim.steady_window=0.1")
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +65,7 @@ def test_log_without_settings_is_a_clear_error(tmp_path, capsys):
 
 def test_stored_settings_flatten_back_to_the_same_config(log_npz):
     _, meta = load_log(log_npz)
-    config = POLISH_SCHEMA.load(values=flatten_settings(meta["settings"]))
+    config = POLISH_SCHEMA.load(values=flatten(meta["settings"]))
     expected = POLISH_SCHEMA.load(scenario_path("paper-plane"), SHORT)
     assert dict(config) == dict(expected)
 

@@ -201,11 +201,11 @@ def test_factory_passes_td_units():
 def test_factory_rejects_unknown_kind_and_missing_r0():
     with pytest.raises(InvalidParameter) as info:
         make_controller("PID", m=M, b=B, dt=DT)
-    assert info.value.name == "controller"
+    assert info.value.name == "controller.kind"
     assert "TD+AAC" in info.value.allowed
     with pytest.raises(InvalidParameter) as info:
         make_controller("TD+AAC", m=M, b=B, dt=DT, sigma=0.002)
-    assert info.value.name == "r0"
+    assert info.value.name == "td.r0"
 
 
 def test_realised_sets_e_and_stops_the_blocked_rate():

@@ -22,7 +22,7 @@ from fr5_admittance.ik import (
     velocity_bounds,
 )
 from fr5_admittance.ik.problem import intersect
-from fr5_admittance.robot.fr5 import load_robot
+from fr5_admittance.robot import load_robot
 
 DT = 0.008  # [s]
 EXACT = 1e-8  # exact active-set solver tolerance [rad/s]

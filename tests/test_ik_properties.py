@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fr5_admittance.ik import ConfigurationLimit, DiffIK, FrameTask, PostureTask, VelocityLimit
-from fr5_admittance.robot.fr5 import load_robot
+from fr5_admittance.robot import load_robot
 
 DT = 0.008  # [s]
 EXAMPLES = 20

@@ -27,7 +27,7 @@ from fr5_admittance.ik import (
     solve_ik,
 )
 from fr5_admittance.ik.settings import SOLVER_SETTINGS
-from fr5_admittance.robot.fr5 import load_robot
+from fr5_admittance.robot import load_robot
 
 DT = 0.008  # FR5 ServoJ period [s]
 #: A well-conditioned UR5 configuration (its mid-range home, all zeros, is stretched).

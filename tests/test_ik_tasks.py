@@ -14,7 +14,7 @@ from fr5_admittance.ik import (
     TargetNotSet,
     solve_ik,
 )
-from fr5_admittance.robot.fr5 import load_robot
+from fr5_admittance.robot import load_robot
 
 DT = 0.008  # FR5 ServoJ period [s]
 FD_STEP = 1e-6

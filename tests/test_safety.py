@@ -16,7 +16,7 @@ from fr5_admittance.sim.safety import EXIT_CODES, SafetySettings, Supervisor
 from fr5_admittance.sim.scenario import build
 
 DT = 0.008
-SHORT = ['path.kind="line"', "path.length=0.01", "path.dwell=0.3"]
+SHORT = ['path.kind="line"', "path.length=0.01", "path.dwell=0.3", "sim.steady_window=0.3"]
 
 
 def wrench(fz: float) -> np.ndarray:
@@ -167,7 +167,13 @@ def test_aac_does_not_wind_up_while_the_approach_is_held_to_its_speed():
     (before the fix the held-up integral doubled the force: 47 N for 20 N)."""
     config = POLISH_SCHEMA.load(
         scenario_path("freeform"),
-        ['controller.kind="AAC"', 'path.kind="line"', "path.length=0.02", "path.dwell=0.5"],
+        [
+            'controller.kind="AAC"',
+            'path.kind="line"',
+            "path.length=0.02",
+            "path.dwell=0.5",
+            "sim.steady_window=0.5",
+        ],
     )
     loop = build(config)
     loop.run()

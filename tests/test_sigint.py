@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import json
 import signal
 import subprocess
 import sys
 
+from fr5_admittance.commands.polish import SUMMARY_KEYS
+from fr5_admittance.commands.replay import replay_log
 from fr5_admittance.sim.log import load_log
 
 #: Wait at most this long for the run to start ticking, and for it to end after SIGINT [s].
@@ -37,10 +40,20 @@ def test_sigint_during_polish_leaves_a_readable_log(tmp_path):
             process.kill()
     assert process.returncode == 130
     message = err.decode().strip().splitlines()[-1]
-    log_path = tmp_path / "paper-plane-TDAAC" / "log.npz"
+    folder = tmp_path / "paper-plane-fr5-kinematic-TDAAC"
+    log_path = folder / "log.npz"
     assert message.startswith("error: interrupted at tick") and str(log_path) in message
+    assert "status interrupted" in message
     channels, meta = load_log(log_path)
     assert meta["status"] == "interrupted"
     assert 0 < meta["ticks"] < 70000
     assert len(channels["t"]) == meta["ticks"]
-    assert (tmp_path / "paper-plane-TDAAC" / "summary.json").exists()
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and summary["ticks"] == meta["ticks"]
+    assert set(SUMMARY_KEYS) <= set(summary)
+    # a run stopped early has no steady window and never settled: null, not a number
+    assert summary["steady_state_band_N"] is None and summary["rms_N"] is None
+    assert summary["settling_time_s"] is None
+    # and its log still replays
+    html = replay_log(log_path, tmp_path / "replay.html")
+    assert html.stat().st_size > 10_000

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import stat
 import tomllib
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -19,14 +20,25 @@ from typing import Any
 
 from .errors import ConfigError, InvalidParameter
 
-__all__ = ["Config", "Schema", "Setting", "scenario_names", "scenario_path"]
+__all__ = [
+    "PAPER_SETTINGS",
+    "Config",
+    "Schema",
+    "Setting",
+    "flatten",
+    "scenario_names",
+    "scenario_path",
+]
 
 _KINDS: dict[str, tuple[type, ...]] = {
     "float": (int, float),
     "int": (int,),
     "str": (str,),
     "bool": (bool,),
+    "floats": (list, tuple),
 }
+#: Largest scenario file read [bytes]: a scenario is a few kB; anything bigger is not one.
+MAX_SCENARIO_BYTES = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -36,7 +48,8 @@ class Setting:
     Attributes:
         key: dotted name, e.g. ``"controller.b"``.
         default: value used when neither the file nor an override sets it.
-        kind: ``"float"``, ``"int"``, ``"str"`` or ``"bool"``.
+        kind: ``"float"``, ``"int"``, ``"str"``, ``"bool"`` or ``"floats"`` (a list of
+            finite numbers, e.g. a joint configuration).
         unit: SI unit shown in messages and ``--help``, e.g. ``"N s/m"``.
         doc: one line saying what the setting does.
         check: optional ``check(key, value) -> value`` raising :class:`InvalidParameter`.
@@ -66,6 +79,14 @@ class Setting:
                     f"{origin}: {self.key} = {value!r} is not allowed: expected a finite "
                     f"number{self._unit()}"
                 )
+        if self.kind == "floats":
+            numbers = [v for v in value if not isinstance(v, bool) and isinstance(v, int | float)]
+            if len(numbers) != len(value) or not all(math.isfinite(v) for v in numbers):
+                raise ConfigError(
+                    f"{origin}: {self.key} = {value!r} is not allowed: expected a list of "
+                    f"finite numbers{self._unit()}"
+                )
+            value = tuple(float(v) for v in numbers)
         if self.choices and value not in self.choices:
             raise ConfigError(
                 f"{origin}: {self.key} = {value!r} is not allowed: expected one of "
@@ -79,7 +100,13 @@ class Setting:
         return value
 
     def _what(self) -> str:
-        names = {"float": "a number", "int": "an integer", "str": "a string", "bool": "true/false"}
+        names = {
+            "float": "a number",
+            "int": "an integer",
+            "str": "a string",
+            "bool": "true/false",
+            "floats": "a list of numbers",
+        }
         return names[self.kind] + self._unit()
 
     def _unit(self) -> str:
@@ -144,7 +171,7 @@ class Schema:
         sources = {key: "default" for key in self.settings}
         if path is not None:
             origin = str(path)
-            for key, value in _flatten(_read_toml(Path(path)), origin).items():
+            for key, value in flatten(_read_toml(Path(path))).items():
                 merged[key] = self._setting(key, origin).convert(value, origin)
                 sources[key] = origin
         for key, value in (values or {}).items():
@@ -193,41 +220,83 @@ def parse_override(text: str) -> tuple[str, Any]:
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
+    """Return the tables of a TOML scenario file, or raise one ConfigError saying why not."""
+    name = repr(str(path))
     try:
-        text = path.read_text(encoding="utf-8")
+        info = path.stat()
     except FileNotFoundError:
-        raise ConfigError(f"scenario file {str(path)!r} does not exist") from None
+        raise ConfigError(f"scenario file {name} does not exist") from None
     except OSError as error:
-        raise ConfigError(f"scenario file {str(path)!r} cannot be read: {error}") from None
+        raise ConfigError(f"scenario file {name} cannot be read: {error.strerror}") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise ConfigError(f"scenario file {name} is a directory: expected a TOML file")
+    if not stat.S_ISREG(info.st_mode):  # a FIFO or a device would block or never end
+        raise ConfigError(f"scenario file {name} is not a regular file: expected a TOML file")
+    if info.st_size > MAX_SCENARIO_BYTES:
+        raise ConfigError(
+            f"scenario file {name} holds {info.st_size} bytes: expected a TOML scenario of "
+            f"at most {MAX_SCENARIO_BYTES} bytes"
+        )
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise ConfigError(f"scenario file {name} cannot be read: {error.strerror}") from None
+    try:
+        text = data.decode("utf-8-sig")  # a UTF-8 byte-order mark is harmless
+    except UnicodeDecodeError as error:
+        raise ConfigError(
+            f"scenario file {name} is not UTF-8 text (byte {error.start} is "
+            f"0x{data[error.start]:02x}): expected a TOML file in UTF-8"
+        ) from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise ConfigError(f"scenario file {str(path)!r} is not valid TOML: {error}") from None
+        raise ConfigError(f"scenario file {name} is not valid TOML: {error}") from None
 
 
-def _flatten(table: Mapping[str, Any], origin: str, prefix: str = "") -> dict[str, Any]:
+def flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Return ``{"table.key": value}`` from nested tables (the inverse of ``as_nested``)."""
     flat: dict[str, Any] = {}
     for name, value in table.items():
         key = f"{prefix}{name}"
         if isinstance(value, Mapping):
-            flat.update(_flatten(value, origin, key + "."))
+            flat.update(flatten(value, key + "."))
         else:
             flat[key] = value
     return flat
 
 
-def scenario_names() -> list[str]:
-    """Return the names of the scenarios shipped with the package."""
+#: The shipped settings of the 1-D paper reproduction (``fr5-admittance paper``), which are
+#: not a whole-arm scenario.
+PAPER_SETTINGS = "paper"
+
+
+def scenario_names(arm: bool = False) -> list[str]:
+    """Return the names of the scenarios shipped with the package (``arm``: arm ones only)."""
     folder = resources.files("fr5_admittance") / "scenarios"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+    names = sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+    return [n for n in names if n != PAPER_SETTINGS] if arm else names
 
 
-def scenario_path(name: str) -> Path:
-    """Return the path of a shipped scenario by name, or ``name`` itself if it is a file."""
+def scenario_path(name: str, arm: bool = False) -> Path:
+    """Return the path of a shipped scenario by name, or ``name`` itself if it is a file.
+
+    Args:
+        name: a shipped scenario's name, or the path of a TOML file (any existing path, or
+            any name ending in ``.toml``, is taken as a file; reading it checks it).
+        arm: only whole-arm scenarios (``polish``): the paper's 1-D settings are refused
+            with a message that names the command they belong to.
+    """
     candidate = Path(name)
-    if candidate.suffix == ".toml" and candidate.exists():
+    if candidate.suffix == ".toml" or candidate.exists() or "/" in name:
         return candidate
-    names = scenario_names()
+    if arm and name == PAPER_SETTINGS:
+        raise ConfigError(
+            f"scenario {name!r} holds the settings of the 1-D paper reproduction: run "
+            "`fr5-admittance paper` for it; the whole-arm scenarios are "
+            + ", ".join(scenario_names(arm=True))
+        )
+    names = scenario_names(arm)
     if name not in names:
         close = difflib.get_close_matches(name, names, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""

@@ -28,12 +28,14 @@ class InvalidParameter(Fr5AdmittanceError, ValueError):
         name: the setting's name, e.g. ``controller.b``.
         value: the offending value.
         allowed: a short description of what is allowed, e.g. ``"> 0 [N s/m]"``.
+        hint: a few words more (why, or what was found).
     """
 
     def __init__(self, name: str, value: object, allowed: str, hint: str = "") -> None:
         self.name = name
         self.value = value
         self.allowed = allowed
+        self.hint = hint
         message = f"{name} = {value!r} is not allowed: expected {allowed}"
         if hint:
             message += f" ({hint})"

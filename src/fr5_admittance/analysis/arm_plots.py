@@ -25,8 +25,22 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def plot_force(log: Mapping[str, np.ndarray], title: str, path: Path) -> Path:
-    """Force along the tool axis (measured and true) with the raw and shaped setpoints."""
+def plot_force(
+    log: Mapping[str, np.ndarray],
+    title: str,
+    path: Path,
+    force_limit: float | None = None,
+    event: tuple[float, str] | None = None,
+) -> Path:
+    """Force along the tool axis (measured and true) with the raw and shaped setpoints.
+
+    Args:
+        log: the run's channels.
+        title: the figure title.
+        path: the PNG to write.
+        force_limit: the safety force limit [N], drawn as a red line.
+        event: ``(time [s], label)`` of how the run ended early (an abort), a red mark.
+    """
     fig = Figure(figsize=(9.0, 4.5))
     ax = fig.subplots()
     t = log["t"]
@@ -34,6 +48,11 @@ def plot_force(log: Mapping[str, np.ndarray], title: str, path: Path) -> Path:
     ax.plot(t, log["force_tool"], label="true, along tool axis", linewidth=0.8, alpha=0.8)
     ax.plot(t, log["force_setpoint"], "--", label="setpoint (shaped)", linewidth=1.0)
     ax.plot(t, log["force_desired"], ":", color="k", label="setpoint (raw)", linewidth=1.0)
+    if force_limit is not None:
+        ax.axhline(force_limit, color="r", linewidth=0.9, label=f"force limit {force_limit:g} N")
+    if event is not None:
+        when, label = event
+        ax.axvline(when, color="r", linestyle="-.", linewidth=1.2, label=label)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("pressing force [N]")
     ax.set_title(title)
@@ -90,10 +109,15 @@ def write_run_plots(
     upper: np.ndarray,
     title: str,
     out: Path,
+    force_limit: float | None = None,
+    event: tuple[float, str] | None = None,
 ) -> dict[str, Path]:
-    """Write the three plots of a run into ``out``; return ``{name: path}``."""
+    """Write the three plots of a run into ``out``; return ``{name: path}``.
+
+    ``force_limit`` and ``event`` mark the force plot (see :func:`plot_force`).
+    """
     return {
-        "force": plot_force(log, title, out / "force.png"),
+        "force": plot_force(log, title, out / "force.png", force_limit, event),
         "path": plot_path(log, title, out / "path.png"),
         "joints": plot_joints(log, lower, upper, title, out / "joints.png"),
     }

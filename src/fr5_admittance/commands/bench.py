@@ -26,10 +26,8 @@ class Benchmark(NamedTuple):
 
 
 def _ik_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..ik.benchmark import DEFAULT_TICKS
-
     parser.add_argument(
-        "--ticks", type=int, default=DEFAULT_TICKS, help="timed IK steps per solver"
+        "--ticks", type=int, help="timed IK steps per solver (default: ik.benchmark's, 2000)"
     )
     parser.add_argument(
         "--solver",
@@ -40,11 +38,12 @@ def _ik_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _ik_run(args: argparse.Namespace) -> list[dict[str, Any]]:
-    from ..ik.benchmark import PINK_INSTALL_HINT, _pink_available, run_ik_benchmark
+    from ..ik.benchmark import DEFAULT_TICKS, PINK_INSTALL_HINT, _pink_available, run_ik_benchmark
 
     if not _pink_available():
         print(PINK_INSTALL_HINT + "; timing ours only", file=sys.stderr)
-    return run_ik_benchmark(ticks=args.ticks, solvers=args.solvers)
+    ticks = DEFAULT_TICKS if args.ticks is None else args.ticks
+    return run_ik_benchmark(ticks=ticks, solvers=args.solvers)
 
 
 def _ik_table(rows: list[dict[str, Any]]) -> str:
@@ -54,16 +53,13 @@ def _ik_table(rows: list[dict[str, Any]]) -> str:
 
 
 def _loop_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..sim.benchmark import DEFAULT_ROUNDS, DEFAULT_TICKS
-
     parser.add_argument(
-        "--ticks", type=int, default=DEFAULT_TICKS, help="timed ticks per round and solver"
+        "--ticks", type=int, help="timed ticks per round and solver (default: 1000)"
     )
     parser.add_argument(
         "--rounds",
         type=int,
-        default=DEFAULT_ROUNDS,
-        help="rounds per solver, interleaved; the quietest round's median is reported",
+        help="rounds per solver, interleaved; the quietest round's median is reported (default: 5)",
     )
     parser.add_argument(
         "--solver",
@@ -74,9 +70,11 @@ def _loop_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _loop_run(args: argparse.Namespace) -> list[dict[str, Any]]:
-    from ..sim.benchmark import run_loop_benchmark
+    from ..sim.benchmark import DEFAULT_ROUNDS, DEFAULT_TICKS, run_loop_benchmark
 
-    return run_loop_benchmark(ticks=args.ticks, solvers=args.solvers, rounds=args.rounds)
+    ticks = DEFAULT_TICKS if args.ticks is None else args.ticks
+    rounds = DEFAULT_ROUNDS if args.rounds is None else args.rounds
+    return run_loop_benchmark(ticks=ticks, solvers=args.solvers, rounds=rounds)
 
 
 def _loop_table(rows: list[dict[str, Any]]) -> str:

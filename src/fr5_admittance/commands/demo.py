@@ -18,9 +18,11 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from .._output import check_folder
 from ..config import scenario_path
 from ..sim.arm_settings import POLISH_SCHEMA
 from ..sim.paper1d import SURFACES
+from ..status import describe, exit_code
 from .paper import PAPER_BANDS, Reproduction, load_settings, reproduce
 from .paper import to_json as paper_to_json
 from .paper import write_figures as write_paper_figures
@@ -47,7 +49,13 @@ POLISH_SCENARIO = "freeform"
 POLISH_CONTROLLER = "TD+AAC"
 #: ``--quick`` overrides: a smoke run whose numbers mean nothing (tests, CI).
 QUICK_PAPER = ("sim.duration=1.0", "sim.steady_window=0.5")
-QUICK_POLISH = ("path.length=0.02", "path.width=0.025", "path.dwell=0.1", "sim.dt=0.002")
+QUICK_POLISH = (
+    "path.length=0.02",
+    "path.width=0.025",
+    "path.dwell=0.5",
+    "sim.dt=0.002",
+    "sim.steady_window=0.5",
+)
 #: A Fig. 5 reach time meets the paper's 2*sqrt(step/r0) within this fraction.
 REACH_TOLERANCE = 0.10
 #: "No overshoot" (Fig. 5): at most this fraction of the step.
@@ -128,10 +136,19 @@ def run_demo(
         The summary, as written to ``out/summary.json``; ``files`` lists every file written.
     """
     say = say or (lambda line: print(line, file=sys.stderr, flush=True))
-    out = Path(out)
+    out = check_folder(Path(out), "--out")
     started = time.perf_counter()
     files: dict[str, str] = {}
+    try:
+        return _run(out, quick, say, started, files)
+    except KeyboardInterrupt as interrupt:
+        detail = str(interrupt) or "interrupted"
+        kept = ", ".join(files.values()) or "nothing"
+        raise KeyboardInterrupt(f"demo {detail}; the demo had saved: {kept}") from None
 
+
+def _run(out: Path, quick: bool, say, started: float, files: dict[str, str]) -> dict[str, Any]:
+    """The demo's two parts; ``files`` collects every file written, as it is written."""
     say("demo 1/2: the paper's simulation (Fig. 5, Figs. 7-9)")
     settings = load_settings(overrides=QUICK_PAPER if quick else ())
     rep = reproduce(settings, progress=say)
@@ -219,8 +236,23 @@ def format_summary(summary: dict[str, Any]) -> str:
 
 
 def _main(args: argparse.Namespace) -> int:
-    summary = run_demo(Path(args.out), quick=args.quick)
+    try:
+        summary = run_demo(Path(args.out), quick=args.quick)
+    except KeyboardInterrupt as interrupt:
+        print(f"error: {interrupt}", file=sys.stderr)
+        return exit_code("interrupted")
     print(format_summary(summary))
+    status = summary["polish"]["status"]
+    if status != "completed":
+        print(f"error: the whole-arm run ended {status}: {describe(status)}", file=sys.stderr)
+        return exit_code(status)
+    paper = summary["paper"]
+    if not summary["quick"] and paper["claims_met"] < paper["claims"]:
+        print(
+            f"error: {paper['claims'] - paper['claims_met']} of the paper's claims are not met",
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 

@@ -13,12 +13,21 @@ import argparse
 import json
 
 from ..control import CONTROLLER_KINDS
-from ..sim.faults import FAULTS, MATRIX_CONTROLLERS, run_matrix
+from ..errors import ConfigError
 
 __all__ = ["register"]
 
 
 def _main(args: argparse.Namespace) -> int:
+    from ..sim.faults import FAULTS, MATRIX_CONTROLLERS, run_matrix
+
+    names = [f.name for f in FAULTS]
+    unknown = [name for name in args.fault or () if name not in names]
+    if unknown:
+        raise ConfigError(
+            f"--fault {unknown[0]!r} is not a fault of the matrix: expected one of "
+            + ", ".join(names)
+        )
     controllers = tuple(args.controller) if args.controller else MATRIX_CONTROLLERS
     faults = [f for f in FAULTS if not args.fault or f.name in args.fault]
     results = run_matrix(controllers, faults)
@@ -49,6 +58,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--controller", action="append", choices=CONTROLLER_KINDS, help="controller(s) to test"
     )
     parser.add_argument(
-        "--fault", action="append", choices=[f.name for f in FAULTS], help="fault(s) to inject"
+        "--fault",
+        action="append",
+        metavar="NAME",
+        help="fault(s) to inject (default: all; the names are listed by --json's rows)",
     )
     parser.set_defaults(func=_main)

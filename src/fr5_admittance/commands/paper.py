@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 
 from .._checks import non_negative, positive
+from .._output import check_file, check_folder
 from ..analysis.metrics import ForceMetrics, StepMetrics, force_metrics, step_metrics
-from ..analysis.paper_plots import plot_force_tracking, plot_td_responses
 from ..config import Config, Schema, Setting, scenario_path
 from ..control import TrackingDifferentiator
 from ..errors import ConfigError, InvalidParameter
@@ -40,6 +40,7 @@ from ..sim.paper1d import (
     prepare,
     simulate,
 )
+from ..sim.resources import PAPER_TICK_SECONDS, Estimate, check_estimate
 
 __all__ = [
     "README_END",
@@ -318,7 +319,21 @@ def reproduce(
         ("same sigma", s["variants.dt"], sigma),
     ]
     jobs = []
+    changed = {k for k, source in s.sources.items() if source == "--set"}
+    owners = {
+        "controller.m": "m",
+        "controller.b": "b",
+        "env.stiffness": "k_e",
+        "env.stiffness_amplitude": "k_e",
+        "controller.sigma": "sigma",
+    }
     for variant, period, gain in rate_sets:
+        dt_key = "sim.dt" if variant == "reference" else "variants.dt"
+        suspects = tuple(
+            dict.fromkeys(
+                owners.get(key, "dt") for key in changed if key in owners or key == dt_key
+            )
+        )
         for kind in CONTROLLERS:
             # built here, checked for stability before any run starts
             controller, _ = prepare(
@@ -332,6 +347,8 @@ def reproduce(
                 h0=s["td.h0"] or None,
                 stiffness=stiffness,
                 allow_unstable=allow_unstable,
+                keys={"dt": dt_key},
+                suspects=suspects,
             )
             jobs.append((variant, period, gain, kind, controller))
 
@@ -610,6 +627,8 @@ def readme_block_of(text: str) -> str:
 
 def write_figures(rep: Reproduction, out: str | Path) -> dict[str, Path]:
     """Write Fig. 5 and Figs. 7-9 as PNG into ``out``; return name -> path."""
+    from ..analysis.paper_plots import plot_force_tracking, plot_td_responses
+
     folder = Path(out)
     written = {
         "td": plot_td_responses(
@@ -665,6 +684,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--update-readme", type=Path, metavar="README", help="rewrite README's paper block"
     )
     parser.add_argument(
+        "--force",
+        action="store_true",
+        help="run a reproduction estimated longer than an hour (memory must still fit)",
+    )
+    parser.add_argument(
         "--figure",
         type=Path,
         default=Path("docs") / "paper-fig9.png",
@@ -673,9 +697,36 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=_main)
 
 
+#: Bytes a 1-D run holds per tick: its result's eight arrays, kept for the figures.
+RESULT_BYTES_PER_TICK = 8 * 8
+#: Bytes the per-tick lists of the run in progress take per tick (four lists of floats).
+LOOP_BYTES_PER_TICK = 4 * 32
+
+
+def estimate_run(settings: Config) -> Estimate:
+    """Return what a reproduction will cost: every run's ticks, time and memory."""
+    duration = settings["sim.duration"]
+    ticks = [round(duration / settings["sim.dt"])] * len(CONTROLLERS) * len(SURFACES)
+    ticks += [round(duration / settings["variants.dt"])] * 2 * len(CONTROLLERS) * len(SURFACES)
+    total = sum(ticks)
+    memory = total * RESULT_BYTES_PER_TICK + max(ticks) * LOOP_BYTES_PER_TICK
+    fine = min(settings["sim.dt"], settings["variants.dt"])
+    cause = (
+        f"sim.duration = {duration:g} s"
+        if duration / fine > 1e6 and fine >= 1e-5
+        else f"sim.duration = {duration:g} s at sim.dt = {settings['sim.dt']:g} s"
+    )
+    return Estimate("paper", total, total * PAPER_TICK_SECONDS, 0, memory, cause)
+
+
 def _main(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     settings = load_settings(args.config, tuple(args.overrides))
+    check_estimate(estimate_run(settings), args.force)
+    check_folder(args.out)
+    if args.update_readme is not None:
+        check_file(args.update_readme, "--update-readme")
+        check_file(args.figure, "--figure", ".png")
 
     def progress(line: str) -> None:
         print(line, file=sys.stderr)
@@ -685,6 +736,8 @@ def _main(args: argparse.Namespace) -> int:
     for path in figures.values():
         progress(f"paper: wrote {path}")
     if args.update_readme is not None:
+        from ..analysis.paper_plots import plot_force_tracking
+
         sine = plot_force_tracking(
             FIGURE_TITLES["sine"],
             {r.controller: (r.result.t, r.result.force) for r in rep.runs if r.surface == "sine"},

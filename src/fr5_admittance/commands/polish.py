@@ -1,15 +1,24 @@
 """``fr5-admittance polish``: run one whole-arm polishing scenario on the simulated FR5.
 
-Loads a shipped scenario (or a TOML file), applies ``--controller`` and ``--set``, runs the
-loop with a progress bar, writes the per-tick log (``.npz`` and ``.csv``), PNG plots and a
-metrics JSON into ``--out``, prints a summary (or one JSON object with ``--json``), and can
-show the run in meshcat (``--viz live``) or export an offline HTML replay (``--viz html``).
+Loads a shipped scenario (or a TOML file), applies ``--controller`` and ``--set``, checks
+everything it can before the run (settings, paths, the output folder, the run's size), runs
+the loop with a progress bar and writes into ``OUT/SCENARIO-ROBOT-PLANT-CONTROLLER/``:
 
-Every run ends with a status, written to the log's meta, the JSON summary and the exit code:
-0 completed, 3 aborted_force_limit, 4 sensor_fault, 5 solver_failure, 6 workspace_violation,
-7 unreachable, 130 interrupted (Ctrl-C: the ticks run so far are saved, and the message says
-where). Bad input (settings, an unstable loop, a path outside the workspace or out of reach)
-is found before the run starts: one line on stderr and exit code 2.
+    log.npz        every channel per tick (one tick in log.every), the settings and status
+    log.csv        the same as CSV (unless log.csv = false)
+    summary.json   the metrics and status (the keys of --json), the files written
+    force.png      force against time (setpoints, force limit, where an abort happened)
+    path.png       the tool path against the plan
+    joints.png     each joint between its limits
+    replay.html    the 3-D replay (with --viz html)
+
+OUT is ``--out`` (default ``results/polish``). It prints a summary, or one JSON object with
+``--json``. Every run ends with a status, in the log, the summary and the exit code: 0
+completed; 3 aborted_force_limit, 4 sensor_fault, 5 solver_failure, 6 workspace_violation,
+7 unreachable, 8 no_contact, 9 force_not_reached, 10 contact_lost (each says what happened in
+``status_message`` and ``reason``); 1 failed (an unexpected error: the ticks run so far are
+saved); 130 interrupted (Ctrl-C: what was saved, and where, is said on stderr). Bad input is
+refused before the run: one line on stderr, exit code 2.
 """
 
 from __future__ import annotations
@@ -18,22 +27,92 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from .._output import DeferredInterrupt, check_folder, safe_name
 from .._progress import ProgressBar
-from ..analysis.arm_plots import write_run_plots
 from ..config import scenario_names, scenario_path
 from ..control import CONTROLLER_KINDS
 from ..errors import Fr5AdmittanceError
 from ..sim.arm_settings import POLISH_SCHEMA
-from ..sim.safety import EXIT_CODES
-from ..sim.scenario import build, summarise
+from ..sim.log import atomic_write
+from ..sim.setup import validate
+from ..status import ABORT_STATUSES, EXIT_CODES, describe, exit_code
 
-__all__ = ["register", "run_polish"]
+__all__ = ["DEFAULT_OUT", "PLANT", "SUMMARY_KEYS", "register", "run_folder", "run_polish"]
 
 #: Where ``polish`` writes when ``--out`` is not given.
 DEFAULT_OUT = Path("results/polish")
+#: The plant every run here drives: the kinematic arm with the spring contact.
+PLANT = "kinematic"
+#: Rows of the log the plots draw at most (every s-th row of a longer log).
+PLOT_ROWS = 200_000
+#: Every key of the summary (``--json``), in order; a key a run did not get to is null.
+SUMMARY_KEYS = (
+    "scenario",
+    "robot",
+    "plant",
+    "controller",
+    "status",
+    "status_message",
+    "reason",
+    "status_tick",
+    "status_time_s",
+    "ticks",
+    "ticks_planned",
+    "force_N",
+    "force_limit_N",
+    "steady_window_s",
+    "peak_N",
+    "overshoot_N",
+    "steady_state_band_N",
+    "rms_N",
+    "settling_time_s",
+    "rise_time_s",
+    "path_error_rms_mm",
+    "path_error_max_mm",
+    "min_joint_margin_rad",
+    "max_joint_speed_ratio",
+    "ik_median_us",
+    "ik_p99_us",
+    "ticks_per_s",
+)
+
+
+def run_folder(out: Path, scenario: str, robot: str, controller: str) -> Path:
+    """Return the folder of one run: ``out/SCENARIO-ROBOT-PLANT-CONTROLLER``."""
+    parts = (Path(scenario).stem, Path(robot).stem, PLANT, controller)
+    return Path(out) / "-".join(safe_name(p) for p in parts)
+
+
+def _summary(loop: Any, name: str, config, elapsed: float) -> dict[str, Any]:
+    from ..sim.scenario import summarise
+
+    meta = loop.log.meta
+    status = meta.get("status", "completed")
+    supervisor = loop.supervisor
+    summary: dict[str, Any] = dict.fromkeys(SUMMARY_KEYS)
+    summary.update(
+        scenario=name,
+        robot=config["robot.name"],
+        plant=PLANT,
+        controller=config["controller.kind"],
+        status=status,
+        status_message=describe(status),
+        reason=meta.get("reason"),
+        status_tick=meta.get("status_tick"),
+        status_time_s=meta.get("status_time_s"),
+        ticks=loop.log.ticks,
+        ticks_planned=loop.ticks,
+        force_N=loop.force,
+        force_limit_N=None if supervisor is None else supervisor.force_limit,
+        steady_window_s=loop.steady_window,
+    )
+    summary.update(summarise(loop))
+    summary["ticks_per_s"] = loop.log.ticks / elapsed if elapsed > 0 else None
+    return summary
 
 
 def run_polish(
@@ -44,21 +123,50 @@ def run_polish(
     quiet: bool = False,
     allow_unstable: bool = False,
     viz: str | None = None,
+    force: bool = False,
+    warn: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
-    """Run one scenario; write its files under ``out``; return the JSON summary.
+    """Run one scenario; write its files (see the module doc); return the JSON summary.
 
-    The summary's ``status`` says how the run ended (see the module doc). On Ctrl-C the log,
-    plots and summary of the ticks run so far are written first, then ``KeyboardInterrupt``
-    is raised again with the log's path in its message.
+    Args:
+        scenario: a shipped arm scenario's name or a TOML file.
+        overrides: ``key=value`` settings.
+        out: the folder the run's folder goes in (default :data:`DEFAULT_OUT`).
+        controller: ``controller.kind`` to use.
+        quiet: no progress bar.
+        allow_unstable: run settings the stability check rejects.
+        viz: ``"live"`` (meshcat while running) or ``"html"`` (a replay file).
+        force: run a run far larger than usual (see ``sim.resources``).
+        warn: called with each warning about the settings (default: stderr).
+
+    The summary's ``status`` says how the run ended. On Ctrl-C ``KeyboardInterrupt`` is
+    raised with a message saying what was saved and where (nothing, during set-up).
+
+    Raises:
+        Fr5AdmittanceError: bad input, found before the run.
+        KeyboardInterrupt: Ctrl-C.
     """
-    sets = list(overrides)
-    if controller is not None:
-        sets.append(f'controller.kind="{controller}"')
-    config = POLISH_SCHEMA.load(scenario_path(scenario), sets)
-    name = Path(scenario).stem
-    kind = config["controller.kind"]
-    out = (out or DEFAULT_OUT) / f"{name}-{kind.replace('+', '')}"
-    loop = build(config, allow_unstable=allow_unstable)
+    warn = warn or (lambda line: print(f"warning: {line}", file=sys.stderr))
+    try:
+        sets = list(overrides)
+        if controller is not None:
+            sets.append(f'controller.kind="{controller}"')
+        config = POLISH_SCHEMA.load(scenario_path(scenario, arm=True), sets)
+        name = Path(scenario).stem
+        kind = config["controller.kind"]
+        folder = run_folder(out or DEFAULT_OUT, name, config["robot.name"], kind)
+        check_folder(folder, "--out")
+        checked = validate(config, allow_unstable, force, folder)  # before the heavy imports
+        from ..sim.scenario import build
+
+        loop = build(config, allow_unstable, force, folder, validated=checked)
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt(
+            "interrupted during set-up, before the run started: nothing was saved"
+        ) from None
+    for line in loop.warnings:
+        warn(line)
+    loop.open_log(spool_dir=folder / ".spool", every=config["log.every"])
     live = None
     if viz == "live":
         from ..viz.run import live_view_for
@@ -66,68 +174,120 @@ def run_polish(
         live = live_view_for(loop)
     bar = ProgressBar(f"polish {name} {kind}", enabled=not quiet)
     start = time.perf_counter()
-    interrupted = False
     failure: Exception | None = None
     try:
         loop.run(progress=bar, on_tick=live)
     except KeyboardInterrupt:
-        interrupted = True
+        loop.log.meta.update(status="interrupted", status_tick=loop.log.ticks, reason="Ctrl-C")
     except Exception as error:  # keep the ticks run so far, then report it (below)
         failure = error
+        loop.log.meta.update(status="failed", status_tick=loop.log.ticks, reason=str(error))
     elapsed = time.perf_counter() - start
-    if interrupted:
-        loop.log.meta.update(status="interrupted", status_tick=loop.log.count)
-    if failure is not None:
-        loop.log.meta.update(status="failed", status_tick=loop.log.count, reason=str(failure))
-    status = loop.log.meta.get("status", "completed")
-    bar.close(status)
-    loop.log.meta.update(scenario=name, controller=kind, settings=config.as_nested())
-    npz, csv = loop.log.save(out / "log")
-    summary: dict[str, Any] = {"scenario": name, "controller": kind, "status": status}
-    for key in ("status_tick", "status_time_s", "reason"):
-        if key in loop.log.meta:
-            summary[key] = loop.log.meta[key]
-    summary["ticks"] = loop.log.count
-    summary.update(summarise(loop, config["sim.steady_window"]))
-    summary["ticks_per_s"] = loop.log.count / elapsed if elapsed > 0 else None
-    files = {"log_npz": npz, "log_csv": csv}
-    files.update(
-        write_run_plots(
-            loop.log.view(),
-            loop.robot.limits.lower,
-            loop.robot.limits.upper,
-            f"{name}, {kind}",
-            out,
-        )
+    loop.log.meta.update(
+        scenario=name,
+        robot=config["robot.name"],
+        plant=PLANT,
+        controller=kind,
+        settings=config.as_nested(),
     )
-    if viz == "html":
-        from ..viz.run import replay_loop
-
-        files["html"] = replay_loop(loop, out / "replay.html")
-    summary["files"] = {k: str(v) for k, v in files.items()}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    summary["files"]["summary"] = str(out / "summary.json")
+    summary = _summary(loop, name, config, elapsed)
+    bar.close(summary["status"])
+    saved = _write(loop, summary, folder, config, viz)
     if failure is not None:
-        saved = f"the ticks run so far are saved in {npz}"
+        where = f"the ticks run so far are saved in {saved['log_npz']}"
         if isinstance(failure, Fr5AdmittanceError):
-            raise type(failure)(f"{failure} (at tick {loop.log.count}; {saved})") from failure
-        raise RuntimeError(f"the run failed at tick {loop.log.count}; {saved}") from failure
-    if interrupted:
+            raise type(failure)(f"{failure} (at tick {loop.log.ticks}; {where})") from failure
+        raise RuntimeError(f"the run failed at tick {loop.log.ticks}; {where}") from failure
+    if summary["status"] == "interrupted":
         raise KeyboardInterrupt(
-            f"interrupted at tick {loop.log.count} of {loop.ticks}; the ticks run so far are "
-            f"saved in {npz} (summary {out / 'summary.json'})"
+            f"interrupted at tick {loop.log.ticks} of {loop.ticks}; the ticks run so far are "
+            f"saved in {saved['log_npz']} (status interrupted; summary {saved['summary']})"
         )
     return summary
 
 
-def _print_summary(summary: dict[str, Any]) -> None:
-    def fmt(value: Any) -> str:
-        return f"{value:.4g}" if isinstance(value, float) else str(value)
+def _write(loop: Any, summary: dict[str, Any], folder: Path, config, viz) -> dict[str, str]:
+    """Write the run's files, log first; return ``{name: path}``; say what a Ctrl-C left."""
+    from ..analysis.arm_plots import write_run_plots
 
+    saved: dict[str, str] = {}
+    summary["files"] = saved
+    log = loop.log
+    title = f"{summary['scenario']}, {summary['controller']}, {summary['robot']}"
+    event = None
+    if summary["status"] in (*ABORT_STATUSES, "interrupted", "failed"):
+        when = summary["status_time_s"]
+        if when is None:
+            when = max(0, log.ticks - 1) * loop.dt
+        event = (when, f"{summary['status']} at {when:.3g} s")
+
+    def write_summary() -> Path:
+        text = json.dumps(summary, indent=2) + "\n"
+        return atomic_write(folder / "summary.json", lambda f: f.write(text), text=True)
+
+    def write_log() -> Path:
+        return log.save_npz(folder / "log.npz")
+
+    def write_csv() -> Path | None:
+        return log.save_csv(folder / "log.csv") if config["log.csv"] else None
+
+    def write_plots() -> dict[str, Path]:
+        data = log.sampled(PLOT_ROWS)
+        limits = loop.robot.limits
+        return write_run_plots(
+            data, limits.lower, limits.upper, title, folder, summary["force_limit_N"], event
+        )
+
+    def write_html() -> Path:
+        from ..viz.run import replay_loop
+
+        return replay_loop(loop, folder / "replay.html")
+
+    steps: list[tuple[str, Callable[[], Any]]] = [
+        ("log_npz", write_log),
+        ("summary", write_summary),
+        ("log_csv", write_csv),
+        ("plots", write_plots),
+    ]
+    if viz == "html":
+        steps.append(("html", write_html))
+    folder.mkdir(parents=True, exist_ok=True)
+    left: list[str] = []
+    with DeferredInterrupt() as interrupt:
+        try:
+            for key, step in steps:
+                if interrupt.pending:
+                    left.append(key)
+                    continue
+                written = step()
+                if isinstance(written, dict):
+                    saved.update({k: str(v) for k, v in written.items()})
+                elif written is not None:
+                    saved[key] = str(written)
+            if not interrupt.pending:
+                write_summary()  # again, with every file in it
+        finally:
+            log.close()
+    if interrupt.pending:
+        kept = ", ".join(saved.values()) or "nothing"
+        raise KeyboardInterrupt(
+            f"interrupted while writing the results of a run that ended {summary['status']}: "
+            f"saved {kept}; not written: {', '.join(left) or 'the final summary'}"
+        )
+    return saved
+
+
+def _fmt(value: Any) -> str:
+    if value is None:
+        return "n/a"
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _print_summary(summary: dict[str, Any]) -> None:
     keys = [k for k in summary if k != "files"]
     width = max(len(k) for k in keys)
     for key in keys:
-        print(f"  {key:<{width}}  {fmt(summary[key])}")
+        print(f"  {key:<{width}}  {_fmt(summary[key])}")
     print("files:")
     for key, path in summary["files"].items():
         print(f"  {key:<8} {path}")
@@ -143,6 +303,7 @@ def _main(args: argparse.Namespace) -> int:
             quiet=args.json,
             allow_unstable=args.allow_unstable,
             viz=args.viz,
+            force=args.force,
         )
     except KeyboardInterrupt as interrupt:
         print(f"error: {interrupt}", file=sys.stderr)
@@ -152,9 +313,12 @@ def _main(args: argparse.Namespace) -> int:
     else:
         _print_summary(summary)
     if summary["status"] != "completed":
-        reason = summary.get("reason", "")
-        print(f"error: run ended with status {summary['status']}: {reason}", file=sys.stderr)
-    return EXIT_CODES.get(summary["status"], 1)
+        print(
+            f"error: run ended with status {summary['status']}: {summary['status_message']}"
+            + (f" ({summary['reason']})" if summary["reason"] else ""),
+            file=sys.stderr,
+        )
+    return exit_code(summary["status"])
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -168,10 +332,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--scenario",
         required=True,
-        help="a shipped scenario (" + ", ".join(scenario_names()) + ") or a .toml file",
+        help="a shipped scenario (" + ", ".join(scenario_names(arm=True)) + ") or a .toml file",
     )
     parser.add_argument("--controller", choices=CONTROLLER_KINDS, help="override the controller")
-    parser.add_argument("--out", help=f"output folder (default {DEFAULT_OUT}/NAME-CONTROLLER)")
+    parser.add_argument(
+        "--out",
+        help=f"folder the run's folder SCENARIO-ROBOT-PLANT-CONTROLLER goes in "
+        f"(default {DEFAULT_OUT})",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     parser.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a setting"
@@ -179,5 +347,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--viz", choices=("live", "html"), help="meshcat view or HTML replay")
     parser.add_argument(
         "--allow-unstable", action="store_true", help="run settings the stability check rejects"
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="run a run estimated longer than an hour or larger than 4 GB (the log then "
+        "streams to disk)",
     )
     parser.set_defaults(func=_main)

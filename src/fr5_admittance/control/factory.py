@@ -47,9 +47,22 @@ def make_controller(
         r0_unit: ``"N/s^2"`` or ``"per_sample"``.
 
     Raises:
-        InvalidParameter: unknown kind (named ``controller``), or a missing / bad setting.
+        InvalidParameter: unknown kind, or a missing / bad setting, named as the scenario's
+            setting (``controller.sigma``, ``td.r0``, ``sim.dt``, ...).
     """
-    one_of("controller", kind, CONTROLLER_KINDS)
+    one_of("controller.kind", kind, CONTROLLER_KINDS)
+    try:
+        return _build(kind, m, b, dt, k, sigma, ki, r0, h0, r0_unit)
+    except InvalidParameter as error:
+        # name the scenario setting, not the constructor's argument
+        prefix = "td." if error.name in ("r0", "h0") else "controller."
+        name = "sim.dt" if error.name == "dt" else prefix + error.name
+        if "." in error.name:
+            raise
+        raise InvalidParameter(name, error.value, error.allowed, error.hint) from None
+
+
+def _build(kind, m, b, dt, k, sigma, ki, r0, h0, r0_unit) -> ForceController:
     inner_kind = kind.removeprefix("TD+")
     inner: ForceController
     if inner_kind == "AAC":

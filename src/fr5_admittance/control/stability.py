@@ -13,6 +13,7 @@ Three answers, from rough to exact:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -119,13 +120,38 @@ def discrete_spectral_radius(
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
+def _radii(
+    m: float, b: float, dt: float, sigma: float, stiffnesses: np.ndarray, k: float
+) -> np.ndarray:
+    """Spectral radii of the loops of :func:`discrete_loop_matrices`, one per stiffness.
+
+    The same matrices, built for every stiffness at once (one batched eigenvalue call
+    instead of one call per stiffness).
+    """
+    k_e = np.asarray(stiffnesses, dtype=float)
+    n = k_e.size
+    accel = np.empty((n, 4))
+    accel[:, 0] = -(k_e + k)
+    accel[:, 1:] = (-b, -b, -sigma)
+    accel /= m
+    rate = np.array([0.0, 1.0, 0.0, 0.0]) + dt * accel
+    A = np.zeros((n, 4, 4))
+    A[:, 0] = np.array([1.0, 0.0, 0.0, 0.0]) + dt * rate
+    A[:, 1] = rate
+    A[:, 2] = (0.0, 0.0, 1.0, sigma / b)
+    A[:, 3, 0] = k_e
+    if sigma == 0.0:
+        A = A[:, :2, :2]
+    return np.max(np.abs(np.linalg.eigvals(A)), axis=1)
+
+
 def _worst_radius(
     m: float, b: float, dt: float, sigma: float, stiffnesses: np.ndarray, k: float
 ) -> tuple[float, float]:
     """Return (largest spectral radius, stiffness where it occurs) over ``stiffnesses``."""
-    radii = [discrete_spectral_radius(m, b, dt, sigma, k_e, k) for k_e in stiffnesses]
+    radii = _radii(m, b, dt, sigma, stiffnesses, k)
     worst = int(np.argmax(radii))
-    return radii[worst], float(stiffnesses[worst])
+    return float(radii[worst]), float(stiffnesses[worst])
 
 
 def _stiffness_grid(k_e_min: float, k_e_max: float, samples: int) -> np.ndarray:
@@ -259,3 +285,180 @@ def check_stability(
         exact_sigma_bound=exact,
         message=message,
     )
+
+
+#: Factors of a setting's value scanned for the nearest stable one (10^-12 .. 10^12, four
+#: a decade), on this many stiffness samples; the bound found is then refined by bisection
+#: on the full :data:`DEFAULT_STIFFNESS_SAMPLES`.
+_SCAN_FACTORS = np.logspace(-12.0, 12.0, 97)
+_SCAN_SAMPLES = 21
+_REFINE_STEPS = 30
+
+
+def _stable(
+    m: float,
+    b: float,
+    dt: float,
+    sigma: float,
+    k_lo: float,
+    k_hi: float,
+    k: float,
+    samples: int = DEFAULT_STIFFNESS_SAMPLES,
+) -> bool:
+    grid = np.linspace(k_lo, k_hi, samples)
+    return bool(np.max(_radii(m, b, dt, sigma, grid, k)) < 1.0)
+
+
+def stable_bound(
+    name: str,
+    m: float,
+    b: float,
+    dt: float,
+    sigma: float,
+    k_e_min: float,
+    k_e_max: float,
+    k: float = 0.0,
+    ki: float | None = None,
+) -> tuple[str, float] | None:
+    """Return the nearest value of one setting that makes the loop stable, the others kept.
+
+    Args:
+        name: the setting varied: ``"m"``, ``"b"``, ``"dt"``, ``"k_e"`` (the stiffness range,
+            scaled as a whole) or ``"sigma"``.
+        m: virtual mass [kg].
+        b: virtual damping [N s/m].
+        dt: control period [s].
+        sigma: adaptation rate per tick [-].
+        k_e_min: smallest environment stiffness [N/m].
+        k_e_max: largest environment stiffness [N/m].
+        k: virtual stiffness [N/m].
+        ki: the integral gain [1/s] when it, not sigma, is the setting given: varying ``dt``
+            then keeps K_I (``sigma = ki * dt``).
+
+    Returns:
+        ``(">=" or "<=", bound)``: stable for the setting at or beyond the bound (its value
+        scanned from 1e-12 to 1e12 times the present one, then refined), or ``None`` if no
+        value in that range is stable.
+    """
+    base = {"m": m, "b": b, "dt": dt, "k_e": 1.0, "sigma": sigma}[name]
+
+    def stable_at(value: float, samples: int = DEFAULT_STIFFNESS_SAMPLES) -> bool:
+        args = {"m": m, "b": b, "dt": dt, "sigma": sigma}
+        scale = 1.0
+        if name == "k_e":
+            scale = value
+        else:
+            args[name] = value
+        if name == "dt" and ki is not None:
+            args["sigma"] = ki * value
+        lo, hi = k_e_min * scale, k_e_max * scale
+        return _stable(args["m"], args["b"], args["dt"], args["sigma"], lo, hi, k, samples)
+
+    if base == 0.0:
+        return None
+    flags = [stable_at(base * f, _SCAN_SAMPLES) for f in _SCAN_FACTORS]
+    stable_idx = [i for i, ok in enumerate(flags) if ok]
+    if not stable_idx:
+        return None
+    here = int(np.argmin(np.abs(_SCAN_FACTORS - 1.0)))
+    nearest = min(stable_idx, key=lambda i: abs(i - here))
+    step = -1 if nearest > here else 1  # walk back towards the present value
+    inside, outside = base * _SCAN_FACTORS[nearest], base * _SCAN_FACTORS[nearest + step]
+    if not 0 <= nearest + step < len(flags) or flags[nearest + step]:
+        outside = base  # the scan's neighbour is stable too: refine against the present value
+    for _ in range(_REFINE_STEPS):
+        middle = math.sqrt(inside * outside)
+        if stable_at(middle):
+            inside = middle
+        else:
+            outside = middle
+    return (">=" if nearest > here else "<="), inside
+
+
+def explain_instability(
+    m: float,
+    b: float,
+    dt: float,
+    sigma: float,
+    k_e_min: float,
+    k_e_max: float,
+    k: float = 0.0,
+    *,
+    keys: dict[str, str],
+    units: dict[str, str] | None = None,
+    suspects: tuple[str, ...] = (),
+    ki: float | None = None,
+) -> str:
+    """Return one line saying which setting makes the sampled loop unstable, and its bound.
+
+    If the loop is stable without adaptation (sigma = 0), the adaptation rate is at fault;
+    otherwise the admittance loop itself is, and each of mass, damping, period and stiffness
+    is given the nearest stable value with the others kept (the settings in ``suspects``,
+    those the user changed, first; the others only if none of those has a bound).
+
+    Args:
+        m: virtual mass [kg].
+        b: virtual damping [N s/m].
+        dt: control period [s].
+        sigma: adaptation rate per tick [-].
+        k_e_min: smallest environment stiffness [N/m].
+        k_e_max: largest environment stiffness [N/m].
+        k: virtual stiffness [N/m].
+        keys: setting names for ``"m"``, ``"b"``, ``"dt"``, ``"k_e"``, ``"sigma"``.
+        units: their units (defaults: kg, N s/m, s, N/m, none).
+        suspects: names (as in ``keys``' keys) of the settings changed from the defaults.
+        ki: the integral gain [1/s] if it, not sigma, was given (see :func:`stable_bound`).
+    """
+    units = {"m": "kg", "b": "N s/m", "dt": "s", "k_e": "N/m", "sigma": "", **(units or {})}
+    values = {"m": m, "b": b, "dt": dt, "k_e": k_e_max, "sigma": sigma}
+    grid = np.linspace(k_e_min, k_e_max, DEFAULT_STIFFNESS_SAMPLES)
+    radii = _radii(m, b, dt, sigma, grid, k)
+    worst = int(np.argmax(radii))
+    head = (
+        f"the force loop is unstable (spectral radius {radii[worst]:.4g} >= 1 at "
+        f"k_e = {grid[worst]:g} N/m, with {keys['m']} = {m:g} kg, {keys['b']} = {b:g} N s/m, "
+        f"{keys['dt']} = {dt:g} s"
+    )
+    head += f", {keys['sigma']} = {ki:g} 1/s)" if ki is not None else f", sigma = {sigma:g})"
+
+    def unit(name: str) -> str:
+        return f" {units[name]}" if units[name] else ""
+
+    if sigma > 0.0 and _stable(m, b, dt, 0.0, k_e_min, k_e_max, k):
+        exact = max_stable_sigma(m, b, dt, k_e_min, k_e_max, k)
+        if ki is not None:
+            return (
+                f"{head}: {keys['sigma']} = {ki:g} 1/s is above the largest stable integral "
+                f"gain {exact / dt:.4g} 1/s (sigma {exact:.4g} per tick; paper eq. 22: "
+                f"{paper_sigma_bound(m, b, dt):.4g})"
+            )
+        return (
+            f"{head}: {keys['sigma']} = {sigma:g} is above the largest stable value "
+            f"{exact:.4g} (paper eq. 22: {paper_sigma_bound(m, b, dt):.4g}; Routh "
+            f"{routh_ki_bound(m, b) * dt:.4g})"
+        )
+    names = ("m", "b", "dt", "k_e")
+    ordered = [n for n in suspects if n in names] or list(names)
+    found = []
+    for name in ordered:
+        bound = stable_bound(name, m, b, dt, sigma, k_e_min, k_e_max, k, ki)
+        if bound is None:
+            continue
+        side, value = bound
+        what = "too small" if side == ">=" else "too large"
+        if name == "k_e":
+            found.append(
+                f"the contact stiffness up to {k_e_max:g} N/m ({keys['k_e']}) is {what}: "
+                f"stable up to {value * k_e_max:.4g} N/m"
+                if side == "<="
+                else f"the contact stiffness from {k_e_min:g} N/m ({keys['k_e']}) is {what}: "
+                f"stable from {value * k_e_min:.4g} N/m"
+            )
+            continue
+        found.append(
+            f"{keys[name]} = {values[name]:g}{unit(name)} is {what}: stable from "
+            f"{keys[name]} {side} {value:.4g}{unit(name)}"
+        )
+    if not found:
+        return f"{head}: no single setting of {', '.join(keys[n] for n in names)} makes it stable"
+    return f"{head}: " + "; or ".join(found) + " (the other settings as they are)"

@@ -1,15 +1,24 @@
-"""A polishing path sampled at the control period: arrays precomputed, one lookup per tick."""
+"""A polishing path sampled at the control period, evaluated window by window on demand."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from ..errors import Fr5AdmittanceError
 from .phases import Phase
 
-__all__ = ["PathSample", "PolishingPath", "angular_velocity"]
+__all__ = [
+    "MAX_WHOLE_TICKS",
+    "WINDOW_TICKS",
+    "PathSample",
+    "PathWindow",
+    "PolishingPath",
+    "angular_velocity",
+]
 
 
 class PathSample(NamedTuple):
@@ -68,12 +77,57 @@ def _read_only(array: np.ndarray) -> np.ndarray:
     return array
 
 
-@dataclass(eq=False)
+#: A path longer than this many ticks is only read in windows (:meth:`PolishingPath.window`):
+#: its whole arrays would take gigabytes (~200 bytes a tick).
+MAX_WHOLE_TICKS = 4_000_000
+#: Ticks per window when a path is read window by window.
+WINDOW_TICKS = 65_536
+
+#: ``evaluate(start, stop) -> (p_world, R_world_tool, v_world, phase)`` for ticks
+#: ``[start, stop)``; the times are ``dt * k``.
+Evaluator = Callable[[int, int], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
+
+
+@dataclass(frozen=True)
+class PathWindow:
+    """The path's arrays for the ticks ``[start, start + len(t))`` (see :class:`PolishingPath`).
+
+    Attributes:
+        start: the first tick.
+        t: times [s]; p_world, R_world_tool, v_world, w_world, phase: as the path's.
+    """
+
+    start: int
+    t: np.ndarray
+    p_world: np.ndarray
+    R_world_tool: np.ndarray
+    v_world: np.ndarray
+    w_world: np.ndarray
+    phase: np.ndarray
+
+    @property
+    def stop(self) -> int:
+        """One past the last tick."""
+        return self.start + int(self.t.shape[0])
+
+
 class PolishingPath:
     """A path sampled at ``dt``: tick ``k`` is time ``k * dt`` (the last tick holds the end).
 
-    Attributes:
+    The samples are computed on demand: :meth:`window` evaluates any range of ticks, so a
+    long path (a long dwell, a fine period) is followed window by window in bounded memory.
+    The whole arrays below are computed on first use, for paths of at most
+    :data:`MAX_WHOLE_TICKS` ticks.
+
+    Args:
         dt: sampling (control) period [s].
+        ticks: number of ticks.
+        evaluate: the samples of a range of ticks (see :data:`Evaluator`).
+        n_passes, stepover, feed_speed: as the attributes.
+        phase_spans: ``[(phase, first tick, last tick + 1), ...]`` in path order, if known
+            (computed from the samples otherwise).
+
+    Attributes:
         t: (N,) times [s].
         p_world: (N, 3) tool-tip positions [m], on the nominal surface while in contact.
         R_world_tool: (N, 3, 3) orientations: z = inward normal, x along the heading.
@@ -85,49 +139,133 @@ class PolishingPath:
         feed_speed: the feed speed [m/s] the passes run at.
     """
 
-    dt: float
-    t: np.ndarray
-    p_world: np.ndarray
-    R_world_tool: np.ndarray
-    v_world: np.ndarray
-    w_world: np.ndarray
-    phase: np.ndarray
-    n_passes: int = 1
-    stepover: float = 0.0
-    feed_speed: float = 0.0
-    _phases: list[Phase] = field(init=False, repr=False)
+    def __init__(
+        self,
+        dt: float,
+        ticks: int,
+        evaluate: Evaluator,
+        n_passes: int = 1,
+        stepover: float = 0.0,
+        feed_speed: float = 0.0,
+        phase_spans: list[tuple[Phase, int, int]] | None = None,
+    ) -> None:
+        self.dt = float(dt)
+        self.ticks = int(ticks)
+        self._evaluate = evaluate
+        self.n_passes = n_passes
+        self.stepover = stepover
+        self.feed_speed = feed_speed
+        self._spans = phase_spans
+        self._whole: PathWindow | None = None
 
-    def __post_init__(self) -> None:
-        for name in ("t", "p_world", "R_world_tool", "v_world", "w_world", "phase"):
-            setattr(self, name, _read_only(getattr(self, name)))
-        self._phases = [Phase(code) for code in self.phase.tolist()]
+    @classmethod
+    def from_arrays(
+        cls,
+        dt: float,
+        p_world: np.ndarray,
+        R_world_tool: np.ndarray,
+        v_world: np.ndarray,
+        phase: np.ndarray,
+        **info: float,
+    ) -> PolishingPath:
+        """A path from arrays (N, ...) sampled at ``dt`` [s] (e.g. a recorded one)."""
+        arrays = [np.asarray(a) for a in (p_world, R_world_tool, v_world, phase)]
+
+        def evaluate(start: int, stop: int) -> tuple[np.ndarray, ...]:
+            return tuple(a[start:stop] for a in arrays)
+
+        return cls(dt, arrays[0].shape[0], evaluate, **info)
 
     def __len__(self) -> int:
-        return int(self.t.shape[0])
+        return self.ticks
 
     @property
     def duration(self) -> float:
         """Time [s] of the last tick."""
-        return float(self.t[-1])
+        return (self.ticks - 1) * self.dt
+
+    def window(self, start: int, stop: int) -> PathWindow:
+        """Return the samples of ticks ``[start, stop)`` (clipped to the path)."""
+        start, stop = max(0, start), min(self.ticks, stop)
+        if stop <= start:
+            raise IndexError(f"empty path window [{start}, {stop}) of {self.ticks} ticks")
+        # one tick beyond each end for the central differences of the angular velocity
+        lo, hi = max(0, start - 1), min(self.ticks, stop + 1)
+        p, R, v, phase = self._evaluate(lo, hi)
+        w = angular_velocity(R, self.dt)  # one-sided only at the path's own ends
+        keep = slice(start - lo, stop - lo)
+        return PathWindow(
+            start,
+            _read_only(self.dt * np.arange(start, stop)),
+            _read_only(p[keep]),
+            _read_only(R[keep]),
+            _read_only(v[keep]),
+            _read_only(w[keep]),
+            _read_only(phase[keep]),
+        )
+
+    def windows(self, size: int = WINDOW_TICKS):
+        """Yield :class:`PathWindow` s of ``size`` ticks covering the path in order."""
+        for start in range(0, self.ticks, size):
+            yield self.window(start, start + size)
+
+    def _all(self) -> PathWindow:
+        if self._whole is None:
+            if self.ticks > MAX_WHOLE_TICKS:
+                raise Fr5AdmittanceError(
+                    f"the path has {self.ticks} ticks, more than {MAX_WHOLE_TICKS} to hold at "
+                    "once: read it with window() / windows()"
+                )
+            self._whole = self.window(0, self.ticks)
+        return self._whole
+
+    t = property(lambda self: self._all().t, doc="(N,) times [s].")
+    p_world = property(lambda self: self._all().p_world, doc="(N, 3) tip positions [m].")
+    R_world_tool = property(lambda self: self._all().R_world_tool, doc="(N, 3, 3) orientations.")
+    v_world = property(lambda self: self._all().v_world, doc="(N, 3) tip velocities [m/s].")
+    w_world = property(lambda self: self._all().w_world, doc="(N, 3) angular velocities.")
+    phase = property(lambda self: self._all().phase, doc="(N,) phase codes.")
+
+    def phase_spans(self) -> list[tuple[Phase, int, int]]:
+        """Return ``[(phase, first tick, last tick + 1), ...]``: the path's phases in order."""
+        if self._spans is None:
+            spans: list[tuple[Phase, int, int]] = []
+            for window in self.windows():
+                codes = window.phase
+                edges = np.flatnonzero(np.diff(codes)) + 1
+                for a, b in zip(np.r_[0, edges], np.r_[edges, codes.size], strict=True):
+                    phase = Phase(int(codes[a]))
+                    first, last = window.start + int(a), window.start + int(b)
+                    if spans and spans[-1][0] == phase and spans[-1][2] == first:
+                        spans[-1] = (phase, spans[-1][1], last)
+                    else:
+                        spans.append((phase, first, last))
+            self._spans = spans
+        return list(self._spans)
+
+    def ticks_in(self, *phases: Phase) -> int:
+        """Return how many ticks the path spends in any of ``phases``."""
+        return sum(b - a for phase, a, b in self.phase_spans() if phase in phases)
 
     def sample(self, k: int) -> PathSample:
         """Return tick ``k``; ticks past the end hold the final pose at rest."""
-        k = min(max(k, 0), self.t.shape[0] - 1)
+        k = min(max(k, 0), self.ticks - 1)
+        w = self.window(k, k + 1)
         return PathSample(
-            float(self.t[k]),
-            self.p_world[k],
-            self.R_world_tool[k],
-            self.v_world[k],
-            self.w_world[k],
-            self._phases[k],
+            float(w.t[0]),
+            w.p_world[0],
+            w.R_world_tool[0],
+            w.v_world[0],
+            w.w_world[0],
+            Phase(int(w.phase[0])),
         )
 
     def T_world_tool(self, k: int) -> np.ndarray:
         """Return the desired tool pose at tick ``k`` as a 4x4 homogeneous transform."""
-        k = min(max(k, 0), self.t.shape[0] - 1)
+        sample = self.sample(k)
         T = np.eye(4)
-        T[:3, :3] = self.R_world_tool[k]
-        T[:3, 3] = self.p_world[k]
+        T[:3, :3] = sample.R_world_tool
+        T[:3, 3] = sample.p_world
         return T
 
     def mask(self, *phases: Phase) -> np.ndarray:

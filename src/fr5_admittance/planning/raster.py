@@ -33,7 +33,7 @@ from .._checks import finite_array, non_negative, one_of, positive
 from ..errors import InvalidParameter
 from ..world.plane import unit_direction
 from ..world.surface import Surface
-from .path import PolishingPath, angular_velocity
+from .path import PolishingPath
 from .phases import Phase
 from .profile import SmoothTrapezoid
 
@@ -183,27 +183,32 @@ def _orientations(surface: Surface, xy: np.ndarray, heading: np.ndarray) -> np.n
 
 
 def _sample(surface: Surface, segments: list[_Segment], dt: float, **info: float) -> PolishingPath:
+    """Return the path of ``segments`` sampled at ``dt``, evaluated window by window."""
     segments = [seg for seg in segments if seg.duration > 0.0]
     ends = np.cumsum([seg.duration for seg in segments])
     starts = ends - [seg.duration for seg in segments]
     total = float(ends[-1])
     count = int(math.ceil(total / dt - 1e-9)) + 1
-    t = dt * np.arange(count)
-    t_eval = np.minimum(t, total)
-    index = np.minimum(np.searchsorted(ends, t_eval, side="right"), len(segments) - 1)
-    xy = np.empty((count, 2))
-    p = np.empty((count, 3))
-    v = np.empty((count, 3))
-    heading = np.empty(count)
-    phase = np.empty(count, dtype=np.int8)
-    for i, seg in enumerate(segments):
-        ticks = np.flatnonzero(index == i)
-        if ticks.size:
-            out = seg.evaluate(t_eval[ticks] - starts[i])
-            xy[ticks], p[ticks], v[ticks], heading[ticks], phase[ticks] = out
-    v[-1] = 0.0  # the final tick holds the end pose
-    R = _orientations(surface, xy, heading)
-    return PolishingPath(dt, t, p, R, v, angular_velocity(R, dt), phase, **info)
+
+    def evaluate(first: int, stop: int) -> tuple[np.ndarray, ...]:
+        t_eval = np.minimum(dt * np.arange(first, stop), total)
+        index = np.minimum(np.searchsorted(ends, t_eval, side="right"), len(segments) - 1)
+        n = stop - first
+        xy = np.empty((n, 2))
+        p = np.empty((n, 3))
+        v = np.empty((n, 3))
+        heading = np.empty(n)
+        phase = np.empty(n, dtype=np.int8)
+        for i in range(int(index[0]), int(index[-1]) + 1):
+            ticks = np.flatnonzero(index == i)
+            if ticks.size:
+                out = segments[i].evaluate(t_eval[ticks] - starts[i])
+                xy[ticks], p[ticks], v[ticks], heading[ticks], phase[ticks] = out
+        if stop == count:
+            v[-1] = 0.0  # the final tick holds the end pose
+        return p, _orientations(surface, xy, heading), v, phase
+
+    return PolishingPath(dt, count, evaluate, **info)
 
 
 def plan_raster(

@@ -7,8 +7,8 @@ from .fr5 import (
     fr5_tool_down_configuration,
     fr5_urdf_path,
     load_fr5,
-    load_robot,
 )
+from .load import MOUNT_FRAMES, TESTED_ARMS, arm_joints, load_robot
 from .model import JointLimits, RobotModel, load_example_robot, load_urdf
 from .tool import FT_SENSOR_FRAME, TOOL_TIP_FRAME, PolishingTool, ToolPart, attach_tool
 
@@ -18,10 +18,13 @@ __all__ = [
     "FR5_HOME_FLANGE_POSITION",
     "FT_SENSOR_FRAME",
     "TOOL_TIP_FRAME",
+    "MOUNT_FRAMES",
+    "TESTED_ARMS",
     "JointLimits",
     "PolishingTool",
     "RobotModel",
     "ToolPart",
+    "arm_joints",
     "attach_tool",
     "fr5_tool_down_configuration",
     "fr5_urdf_path",

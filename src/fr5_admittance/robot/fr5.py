@@ -1,4 +1,4 @@
-"""The FAIRINO FR5 with its polishing tool, and :func:`load_robot` for any arm.
+"""The FAIRINO FR5 with its polishing tool (any other arm: :mod:`.load`).
 
 The FR5 description is the project's own URDF (``robots/fr5_urdf/fr5.urdf``: the
 manufacturer's fairino5_v6 joint origins, limits and inertials with primitive geometry). It is
@@ -22,7 +22,7 @@ import numpy as np
 
 from .. import _checks
 from ..errors import ModelError
-from .model import RobotModel, load_example_robot, load_urdf
+from .model import RobotModel, load_urdf
 from .tool import DEFAULT_TOOL_MASS, DEFAULT_TOOL_OFFSET, PolishingTool, attach_tool
 
 __all__ = [
@@ -33,7 +33,6 @@ __all__ = [
     "fr5_tool_down_configuration",
     "fr5_urdf_path",
     "load_fr5",
-    "load_robot",
 ]
 
 FR5_URDF_ENV = "FR5_ADMITTANCE_URDF"
@@ -111,6 +110,7 @@ def load_fr5(
     tool_offset: float = DEFAULT_TOOL_OFFSET,
     tool_mass: float = DEFAULT_TOOL_MASS,
     geometry: bool = True,
+    home: np.ndarray | None = None,
 ) -> RobotModel:
     """Load the FR5 (home :data:`FR5_HOME`), with the polishing tool on the flange if asked.
 
@@ -119,36 +119,11 @@ def load_fr5(
         tool_offset: flange -> tool tip along the flange z axis [m], in (0, 0.5).
         tool_mass: total tool mass [kg], >= 0.
         geometry: also build visual and collision geometry (for meshcat).
+        home: the home configuration [rad]; :data:`FR5_HOME` by default.
     """
     spec = PolishingTool(tool_offset, tool_mass) if tool else None
-    robot = load_urdf(fr5_urdf_path(), name="fr5", home=FR5_HOME, geometry=geometry)
+    start = FR5_HOME if home is None else home
+    robot = load_urdf(fr5_urdf_path(), name="fr5", home=start, geometry=geometry)
     if spec is not None:
         attach_tool(robot, spec, FLANGE_FRAME)
-    return robot
-
-
-def load_robot(
-    name_or_path: str | Path,
-    tool: bool = True,
-    tool_offset: float = DEFAULT_TOOL_OFFSET,
-    tool_mass: float = DEFAULT_TOOL_MASS,
-    tool_parent: str | None = None,
-) -> RobotModel:
-    """Load ``"fr5"``, a ``.urdf`` file, or an example-robot-data arm (e.g. ``"ur5"``).
-
-    With ``tool`` the same polishing tool is mounted on ``tool_parent`` (default: the flange
-    for the FR5, the model's last frame otherwise, e.g. ``tool0`` on the UR5), so downstream
-    code can always use the ``tool_tip`` and ``ft_sensor`` frames.
-    """
-    if str(name_or_path).lower() == "fr5" and tool_parent in (None, FLANGE_FRAME):
-        return load_fr5(tool, tool_offset, tool_mass)
-    spec = PolishingTool(tool_offset, tool_mass) if tool else None
-    if str(name_or_path).lower().endswith(".urdf"):
-        robot = load_urdf(name_or_path)
-    elif str(name_or_path).lower() == "fr5":
-        robot = load_fr5(tool=False)
-    else:
-        robot = load_example_robot(str(name_or_path))
-    if spec is not None:
-        attach_tool(robot, spec, tool_parent or robot.frame_names[-1])
     return robot

@@ -93,7 +93,21 @@ class RobotModel:
         if home is None:
             home = 0.5 * (self.limits.lower + self.limits.upper)
         self.home = np.array(home, dtype=float)
+        if self.home.shape != self._q_shape:
+            raise ModelError(
+                f"robot.home has {self.home.size} values for {name}'s {model.nq} arm joints "
+                f"({', '.join(self.joint_names)}): expected one per joint [rad]"
+            )
+        outside = np.flatnonzero((self.home < self.limits.lower) | (self.home > self.limits.upper))
+        if outside.size:
+            j = int(outside[0])
+            raise ModelError(
+                f"robot.home puts joint {self.joint_names[j]} at {self.home[j]:g} rad, outside "
+                f"its limits [{self.limits.lower[j]:g}, {self.limits.upper[j]:g}] rad"
+            )
         self.q = self.home.copy()
+        #: joints of the full description locked out of this model: name -> value [rad]
+        self.locked_joints: dict[str, float] = {}
         self._frame_ids: dict[str, int] = {}
         self.update(self.q)
 

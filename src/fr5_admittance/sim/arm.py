@@ -31,67 +31,39 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from ..analysis.run_metrics import RunMetrics
 from ..control.controller import ForceController
 from ..errors import NoSolutionFound
 from ..ik import DiffIK, FrameTask
 from ..planning import IN_CONTACT_PHASES, Phase
+from ..planning.path import WINDOW_TICKS
 from ..robot import RobotModel
 from ..world import SpringContact, wrench_about
-from .log import TickLog
+from .channels import (
+    DEFAULT_STEADY_WINDOW,
+    FORCE_METRIC_PHASES,
+    LOG_CHANNELS,
+    SAFETY_CLAMPED,
+    SAFETY_HELD_READING,
+    SAFETY_REAPPROACH,
+    SAFETY_RETRACT,
+    log_channels,
+)
+from .log import MEMORY_TICKS, TickLog
 from .safety import RETRACT_STATUSES, Supervisor
 from .sensor import ForceTorqueSensor, pressing_force
 from .servo import JointServo
 
-__all__ = ["ArmLoop", "LOG_CHANNELS", "WINDUP_TOLERANCE", "log_channels"]
+__all__ = ["FORCE_METRIC_PHASES", "LOG_CHANNELS", "WINDUP_TOLERANCE", "ArmLoop", "log_channels"]
 
 #: A commanded correction that the IK realises to within this distance [m] is taken as
 #: realised; beyond it a limit is holding the arm back and the controller is told (step 6).
 WINDUP_TOLERANCE = 1e-4
-
-#: Per-tick channels of the log: name -> (shape per tick, unit); the joint channels ("q",
-#: "q_cmd", "v_cmd") get the robot's number of joints (see :func:`log_channels`).
-LOG_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
-    "t": ((), "s"),
-    "phase": ((), ""),
-    "force_desired": ((), "N"),
-    "force_setpoint": ((), "N"),
-    "force_measured": ((), "N"),
-    "force_raw": ((), "N"),
-    "force_tool": ((), "N"),
-    "force_normal": ((), "N"),
-    "force_world": ((3,), "N"),
-    "stiffness": ((), "N/m"),
-    "correction": ((), "m"),
-    "correction_realised": ((), "m"),
-    "p_tip": ((3,), "m"),
-    "p_tip_planned": ((3,), "m"),
-    "q": ((6,), "rad"),
-    "q_cmd": ((6,), "rad"),
-    "v_cmd": ((6,), "rad/s"),
-    "ik_us": ((), "us"),
-    "safety": ((), ""),
-}
-
-_JOINT_CHANNELS = ("q", "q_cmd", "v_cmd")
-
-
-def log_channels(nv: int) -> dict[str, tuple[tuple[int, ...], str]]:
-    """Return :data:`LOG_CHANNELS` with the joint channels sized for ``nv`` joints."""
-    return {
-        name: ((nv,), unit) if name in _JOINT_CHANNELS else (shape, unit)
-        for name, (shape, unit) in LOG_CHANNELS.items()
-    }
-
-
-#: Bits of the ``safety`` channel: what the supervisor did at a tick.
-SAFETY_HELD_READING = 1  # a bad sensor reading was replaced by the last good one
-SAFETY_CLAMPED = 2  # the correction was clamped (limit or re-approach speed)
-SAFETY_REAPPROACH = 4  # out of contact (before the first touch, or lost): approach limited
-SAFETY_RETRACT = 8  # retracting after an abort
 
 
 @dataclass
@@ -129,24 +101,46 @@ class ArmLoop:
     tool_frame: str = "tool_tip"
     sensor_frame: str = "ft_sensor"
     supervisor: Supervisor | None = None
-    log: TickLog = field(init=False)
+    steady_window: float = DEFAULT_STEADY_WINDOW
+    log: TickLog | None = field(init=False)
 
     def __post_init__(self) -> None:
-        self.ticks = len(self.path.t)
-        self.log = TickLog(self.ticks, log_channels(self.robot.nv))
+        self.ticks = len(self.path)
+        self.channels = log_channels(self.robot.nv)
         model = self.robot.model
         self._actual = model.createData()  # FK of the actual joints, separate from the IK's
         self._tool_id = self.robot.frame_id(self.tool_frame)
         self._sensor_id = self.robot.frame_id(self.sensor_frame)
-        # the force loop presses with the set force in the in-contact phases, else with 0 N
-        pressing = np.isin(self.path.phase, [int(p) for p in IN_CONTACT_PHASES])
-        self._f_desired = np.where(pressing, self.force, 0.0).tolist()
-        # per-tick lookups prepared once (a list index costs a fraction of an array index):
-        # the planned orientations, points and outward normals (minus the tool z axis)
-        self._R_world_tool = list(np.ascontiguousarray(self.path.R_world_tool))  # (3, 3) views
-        self._p_world_floats = np.asarray(self.path.p_world, dtype=float).tolist()
-        self._n_out_floats = (-np.asarray(self.path.R_world_tool)[:, :, 2]).tolist()
-        self._phase = np.asarray(self.path.phase).tolist()
+        self.metrics: RunMetrics | None = None
+        self.log = None
+        if self.ticks <= MEMORY_TICKS:
+            self.open_log()
+
+    def open_log(self, spool_dir: str | Path | None = None, every: int = 1) -> TickLog:
+        """Start a fresh log (and metrics) for the next run; return it.
+
+        Args:
+            spool_dir: folder for the chunks of a log too long for memory.
+            every: keep one tick in ``every`` in the log (the metrics see every tick).
+        """
+        spans = self.path.phase_spans()
+        pressing = [(a, b) for phase, a, b in spans if phase in FORCE_METRIC_PHASES]
+        end = pressing[-1][1] - 1 if pressing else 0
+        limits = self.robot.limits
+        self.metrics = RunMetrics(
+            self.force,
+            tuple(int(p) for p in FORCE_METRIC_PHASES),
+            int(Phase.POLISH),
+            end * self.dt,
+            self.steady_window,
+            limits.lower,
+            limits.upper,
+            limits.velocity,
+        )
+        self.log = TickLog(
+            self.ticks, self.channels, every=every, spool_dir=spool_dir, on_block=self.metrics.add
+        )
+        return self.log
 
     def _actual_frames(self, q: np.ndarray) -> None:
         """FK of the actual joints: refreshes the tool and sensor poses (and their views)."""
@@ -155,17 +149,37 @@ class ArmLoop:
         pin.updateFramePlacement(model, data, self._tool_id)
         pin.updateFramePlacement(model, data, self._sensor_id)
 
+    def _targets(self, start: int) -> tuple[list, ...]:
+        """Per-tick lookups of the path from tick ``start``, one window and one tick more.
+
+        A list index costs a fraction of an array index: the desired force (the set force in
+        the in-contact phases, else 0 N), the phase codes, the planned orientations, points
+        and outward normals (minus the tool z axis).
+        """
+        window = self.path.window(start, start + WINDOW_TICKS + 1)
+        pressing = np.isin(window.phase, [int(p) for p in IN_CONTACT_PHASES])
+        return (
+            np.where(pressing, self.force, 0.0).tolist(),
+            window.phase.tolist(),
+            list(window.R_world_tool),  # (3, 3) views
+            window.p_world.tolist(),
+            (-window.R_world_tool[:, :, 2]).tolist(),
+        )
+
     def run(
         self,
         progress: Callable[[int, int], None] | None = None,
-        on_tick: Callable[[int, dict], None] | None = None,
+        on_tick: Callable[[int, TickLog], None] | None = None,
     ) -> TickLog:
         """Run every tick of the path; return the log (ticks run so far if interrupted).
 
         Args:
             progress: called as ``progress(tick, ticks)`` about every 1 % of the run.
-            on_tick: called as ``on_tick(tick, values)`` after each tick (live view).
+            on_tick: called as ``on_tick(tick, log)`` after each tick (live view; the tick's
+                values are ``log.latest()``).
         """
+        if self.log is None or self.log.ticks:
+            self.open_log()
         dt, log = self.dt, self.log
         ticks = self.ticks
         controller, sensor, servo, ik, task = (
@@ -177,9 +191,6 @@ class ArmLoop:
         )
         contact, sup = self.contact, self.supervisor
         robot = self.robot
-        f_desired_at, phase_at = self._f_desired, self._phase
-        R_world_tool = self._R_world_tool
-        p_world_floats, n_out_floats = self._p_world_floats, self._n_out_floats
         controller.reset()
         if sup is not None:
             sup.reset()
@@ -199,14 +210,22 @@ class ArmLoop:
         x_prev, y_prev, z_prev = p_tip.tolist()
         inv_dt = 1.0 / dt
         every = max(1, ticks // 100)
+        base, refill = 0, WINDOW_TICKS  # the path lookups hold ticks base .. base + window
+        f_desired_at, phase_at, R_world_tool, p_world_floats, n_out_floats = self._targets(0)
         task.set_target(pin.SE3(R_world_tool[0], np.array(p_world_floats[0])))
         e_prev = 0.0
-        retract = None  # (path index, correction) held while retracting
+        retract = None  # (point, outward normal, orientation, correction) held while retracting
         lift = 0.0
         retract_step = 0.0 if sup is None else sup.settings.retract_speed * dt
         log.meta.update(status="completed")
         v_zero = np.zeros(robot.nv)
         for k in range(ticks):
+            if k == refill:
+                base, refill = k, k + WINDOW_TICKS
+                f_desired_at, phase_at, R_world_tool, p_world_floats, n_out_floats = self._targets(
+                    k
+                )
+            i = k - base
             t = k * dt
             flags = 0
             # 1-2. actual tool (FK refreshes the live views p_tip, R_sensor, ...), contact, sensor
@@ -219,7 +238,8 @@ class ArmLoop:
             wrench = wrench_about(f_world, tip, p_sensor)
             reading = sensor.measure(wrench, R_sensor)
             f_raw = f_measured = pressing_force(reading)
-            f_desired = f_desired_at[k]
+            f_desired = f_desired_at[i]
+            j = min(k + 1, ticks - 1) - base  # the next tick's target
             if sup is not None:
                 f_measured = sup.reading(k, reading, f_raw)
                 if f_measured is not f_raw:
@@ -228,8 +248,7 @@ class ArmLoop:
                     sup.force(k, f_measured)
                     sup.workspace(k, tip)
                     if sup.status in RETRACT_STATUSES:
-                        retract = (min(k + 1, ticks - 1), e_prev)
-            j = min(k + 1, ticks - 1)
+                        retract = (p_world_floats[j], n_out_floats[j], R_world_tool[j], e_prev)
             if retract is None:
                 # 3. force controller along the tool axis
                 e = controller.step(f_desired, f_measured)
@@ -246,20 +265,21 @@ class ArmLoop:
                     if e_safe != e:
                         flags |= SAFETY_CLAMPED
                         e = e_safe
-                phase = phase_at[k]
+                phase = phase_at[i]
+                p_target, n_target, R_target = p_world_floats[j], n_out_floats[j], R_world_tool[j]
             else:  # retracting along the held normal after an abort
                 flags |= SAFETY_RETRACT
-                j, e_hold = retract
+                p_target, n_target, R_target, e_hold = retract
                 lift = min(lift + retract_step, sup.settings.retract_distance)
                 e = e_hold + lift
                 f_desired = 0.0
                 phase = int(Phase.RETRACT)
             # 4. commanded tool pose for the next tick: the path point shifted by e along the
             # planned surface's outward normal (while retracting: the held point and normal)
-            px, py, pz = p_world_floats[j]
-            nx, ny, nz = n_out_floats[j]
+            px, py, pz = p_target
+            nx, ny, nz = n_target
             tx, ty, tz = px + e * nx, py + e * ny, pz + e * nz
-            task.move_target(R_world_tool[j], np.array((tx, ty, tz)))
+            task.move_target(R_target, np.array((tx, ty, tz)))
             # 5. IK from the commanded joints (kinematics updated at the end of last tick)
             start = time.perf_counter()
             try:
@@ -306,7 +326,8 @@ class ArmLoop:
                     e,
                     e_realised,
                     tip,
-                    p_world_floats[k],
+                    p_world_floats[i],
+                    n_out_floats[i],
                     q,
                     q_cmd,
                     v_zero if result is None else result.v,
@@ -316,20 +337,33 @@ class ArmLoop:
             )
             tripped = sup is not None and sup.tripped
             if tripped:
-                log.meta.update(
-                    status=sup.status,
-                    status_tick=sup.tick,
-                    status_time_s=sup.tick * dt,
-                    reason=sup.reason,
-                )
+                self._record_status()
             if on_tick is not None:
-                on_tick(k, log.arrays)
+                on_tick(k, log)
             # 7. servo: the actual joints of the next tick
             q = servo.step(q_cmd)
             if progress is not None and k % every == 0:
                 progress(k, ticks)
             if tripped:
-                done = retract is None or lift >= sup.settings.retract_distance
-                if done or result is None:
+                if retract is None and sup.status in RETRACT_STATUSES and result is not None:
+                    # tripped after the force stage (a search that found no part): retract
+                    # from the next tick on
+                    retract = (p_target, n_target, R_target, e_prev)
+                elif retract is None or lift >= sup.settings.retract_distance or result is None:
                     break
+        else:
+            if sup is not None:  # every tick ran: judge the contact itself
+                sup.verdict(ticks - 1, self.force)
+                self._record_status()
+        log.flush()  # the metrics see every tick run
         return log
+
+    def _record_status(self) -> None:
+        sup = self.supervisor
+        if sup is not None and sup.tripped:
+            self.log.meta.update(
+                status=sup.status,
+                status_tick=sup.tick,
+                status_time_s=sup.tick * self.dt,
+                reason=sup.reason,
+            )

@@ -10,13 +10,22 @@ from __future__ import annotations
 from dataclasses import fields
 from typing import Any
 
-from .._checks import in_range, non_negative, positive
+from .._checks import count, in_range, non_negative, positive
 from ..config import Schema, Setting
 from ..control import CONTROLLER_KINDS
 from ..control.td import R0_UNITS
+from ..errors import InvalidParameter
 from . import safety as _safety
 
-__all__ = ["POLISH_SCHEMA", "SURFACE_KINDS", "DEVIATIONS", "PATH_KINDS", "safety_settings"]
+__all__ = [
+    "DEVIATIONS",
+    "NO_EFFECT",
+    "PATH_KINDS",
+    "POLISH_SCHEMA",
+    "SURFACE_KINDS",
+    "safety_settings",
+    "unused_settings",
+]
 
 #: Nominal surface shapes a scenario can plan on.
 SURFACE_KINDS = ("plane", "cylinder")
@@ -28,6 +37,20 @@ PATH_KINDS = ("line", "raster")
 
 def _count(key: str, value: Any, unit: str) -> Any:
     return int(non_negative(key, value, unit))
+
+
+def _at_least_one(key: str, value: Any, unit: str) -> Any:
+    return count(key, value, 1)
+
+
+#: Largest noise seed (numpy's generators take any non-negative integer; 32 bits is plenty).
+MAX_SEED = 2**32 - 1
+
+
+def _seed(key: str, value: Any, unit: str) -> Any:
+    if not 0 <= value <= MAX_SEED:
+        raise InvalidParameter(key, value, f"an integer in [0, {MAX_SEED}]")
+    return value
 
 
 def _fraction(key: str, value: Any, unit: str) -> Any:
@@ -54,7 +77,17 @@ POLISH_SCHEMA = Schema(
             "final window of the polishing phase for the steady-state band and RMS",
             _positive,
         ),
-        _s("sim.seed", 0, "", "seed of the sensor noise", kind="int"),
+        _s("sim.seed", 0, "", "seed of the sensor noise, in [0, 2^32 - 1]", _seed, kind="int"),
+        # --- log ----------------------------------------------------------------------------
+        _s(
+            "log.every",
+            1,
+            "ticks",
+            "keep one tick in this many in the log (the metrics still see every tick)",
+            _at_least_one,
+            kind="int",
+        ),
+        _s("log.csv", True, "", "also write the log as CSV (log.csv)", kind="bool"),
         # --- robot --------------------------------------------------------------------------
         _s("robot.name", "fr5", "", "'fr5', a URDF path or an example-robot-data name", kind="str"),
         _s(
@@ -65,6 +98,22 @@ POLISH_SCHEMA = Schema(
             _positive,
         ),
         _s("robot.tool_mass", 1.2, "kg", "mass of sensor, spindle and pad", _non_negative),
+        _s(
+            "robot.tool_parent",
+            "",
+            "",
+            "frame the tool is mounted on; '' = the arm's flange (FR5 'flange', UR 'tool0', "
+            "Panda 'panda_link8', else the last frame of the arm)",
+            kind="str",
+        ),
+        _s(
+            "robot.home",
+            (),
+            "rad",
+            "start configuration of the IK that finds the first pose, one value per arm joint; "
+            "[] = the robot's own (FR5: tool down in front; others: mid-range)",
+            kind="floats",
+        ),
         # --- force controller ---------------------------------------------------------------
         _s(
             "controller.kind",
@@ -363,3 +412,82 @@ def safety_settings(config: Any) -> _safety.SafetySettings:
         workspace_min=tuple(config[f"safety.workspace_{a}_min"] for a in "xyz"),
         workspace_max=tuple(config[f"safety.workspace_{a}_max"] for a in "xyz"),
     )
+
+
+def _has_td(c: Any) -> bool:
+    return c["controller.kind"].startswith("TD+")
+
+
+def _adapts(c: Any) -> bool:
+    return "AAC" in c["controller.kind"]
+
+
+#: Settings that do nothing under some other settings: ``(keys, applies(config), why(config))``.
+#: A key the user sets with ``--set`` while ``applies`` is false gets a warning (the run
+#: goes on: the setting is simply unused).
+NO_EFFECT: tuple[tuple[tuple[str, ...], Any, Any], ...] = (
+    (
+        ("td.r0", "td.r0_unit", "td.h0"),
+        _has_td,
+        lambda c: f"controller.kind {c['controller.kind']!r} has no TD",
+    ),
+    (
+        ("controller.sigma", "controller.ki"),
+        _adapts,
+        lambda c: f"controller.kind {c['controller.kind']!r} does not adapt",
+    ),
+    (
+        ("controller.sigma",),
+        lambda c: not c["controller.ki"],
+        lambda c: f"controller.ki = {c['controller.ki']:g} 1/s is set and takes its place",
+    ),
+    (("servo.tau",), lambda c: c["servo.kind"] == "lag", lambda c: "servo.kind is 'ideal'"),
+    (
+        ("path.width", "path.stepover"),
+        lambda c: c["path.kind"] == "raster",
+        lambda c: "path.kind is 'line'",
+    ),
+    (
+        ("surface.radius",),
+        lambda c: c["surface.kind"] == "cylinder",
+        lambda c: "surface.kind is 'plane'",
+    ),
+    (
+        ("surface.slope_rate",),
+        lambda c: c["surface.deviation"] == "slope",
+        lambda c: f"surface.deviation is {c['surface.deviation']!r}",
+    ),
+    (
+        ("surface.sine_amplitude", "surface.sine_period"),
+        lambda c: c["surface.deviation"] == "sine",
+        lambda c: f"surface.deviation is {c['surface.deviation']!r}",
+    ),
+    (
+        ("env.hard_spot_radius", "env.hard_spot_s"),
+        lambda c: c["env.hard_spot_factor"] != 1.0,
+        lambda c: "env.hard_spot_factor is 1 (no hard spot)",
+    ),
+    (
+        ("env.stiffness_period",),
+        lambda c: c["env.stiffness_amplitude"] > 0.0,
+        lambda c: "env.stiffness_amplitude is 0",
+    ),
+)
+
+
+def unused_settings(config: Any) -> list[str]:
+    """Return a warning for each ``--set`` key that has no effect with the other settings."""
+    warnings = []
+    given = {k for k, source in config.sources.items() if source == "--set"}
+    for keys, applies, why in NO_EFFECT:
+        if applies(config):
+            continue
+        for key in keys:
+            if key in given:
+                warnings.append(f"--set {key}={config[key]!r} has no effect: {why(config)}")
+    if config["safety.enabled"]:
+        return warnings
+    for key in sorted(given):
+        if key.startswith("safety.") and key != "safety.enabled":
+            warnings.append(f"--set {key}={config[key]!r} has no effect: safety.enabled is false")
+    return warnings

@@ -32,6 +32,7 @@ BASE_SCENARIO = "fr5-experiment"
 BASE_OVERRIDES = (
     'path.kind="line"',
     "path.length=0.03",
+    "sim.steady_window=1.0",
     "path.dwell=1.0",
     "path.approach_height=0.01",
     "path.lead_out=0.005",

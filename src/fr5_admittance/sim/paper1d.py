@@ -23,10 +23,12 @@ import numpy as np
 from .._checks import finite, non_negative, one_of, positive
 from ..control import StabilityReport, check_stability, make_controller
 from ..control.controller import ForceController
+from ..control.stability import explain_instability
 from ..errors import InvalidParameter, UnstableSettings
 
 __all__ = [
     "CONTROLLERS",
+    "SETTING_KEYS",
     "SURFACES",
     "Paper1DResult",
     "Servo",
@@ -55,6 +57,14 @@ DEFAULT_SLOPE_RATE = 0.01
 DEFAULT_SINE_AMPLITUDE = 0.01
 #: Sine surface period [s] (see DEFAULT_SINE_AMPLITUDE).
 DEFAULT_SINE_PERIOD = 2.0
+#: The settings of ``fr5-admittance paper`` that feed each stability parameter.
+SETTING_KEYS = {
+    "m": "controller.m",
+    "b": "controller.b",
+    "dt": "sim.dt",
+    "k_e": "env.stiffness",
+    "sigma": "controller.sigma",
+}
 #: A run stops as diverged once the tool is this far beyond the surface's and the nominal
 #: path's range [m]: more than the FR5's 922 mm reach, so no real loop gets there.
 DIVERGENCE_DISTANCE = 1.0
@@ -295,6 +305,8 @@ def check_settings(
     stiffness: Stiffness,
     k: float = 0.0,
     allow_unstable: bool = False,
+    keys: dict[str, str] | None = None,
+    suspects: tuple[str, ...] = (),
 ) -> StabilityReport:
     """Check the sampled loop's stability over the stiffness range before running.
 
@@ -309,21 +321,28 @@ def check_settings(
         stiffness: the contact stiffness model; its bounds are checked.
         k: virtual stiffness [N/m].
         allow_unstable: return the report instead of raising when unstable.
+        keys: setting names of ``m``, ``b``, ``dt``, ``k_e``, ``sigma`` for the message (see
+            :data:`SETTING_KEYS`), e.g. ``{"dt": "variants.dt"}`` for the rate variants.
+        suspects: which of them the user changed (named first).
 
     Returns:
         The stability report.
 
     Raises:
-        UnstableSettings: the loop is unstable for some stiffness and ``allow_unstable`` is off.
+        UnstableSettings: the loop is unstable for some stiffness and ``allow_unstable`` is off;
+            the message names the setting at fault and its nearest stable value.
     """
     one_of("controller", kind, CONTROLLERS)
     k_min, k_max = stiffness.bounds
-    report = _stability(m, b, dt, 0.0 if kind == "AC" else sigma, k_min, k_max, k)
+    sigma = 0.0 if kind == "AC" else sigma
+    report = _stability(m, b, dt, sigma, k_min, k_max, k)
     if not report.stable and not allow_unstable:
+        names = {**SETTING_KEYS, **(keys or {})}
+        message = explain_instability(
+            m, b, dt, sigma, k_min, k_max, k, keys=names, suspects=tuple(suspects)
+        )
         raise UnstableSettings(
-            f"{kind} with m = {m:g} kg, b = {b:g} N s/m, sigma = {sigma:g}, dt = {dt:g} s is "
-            f"unstable for k_e in [{k_min:g}, {k_max:g}] N/m: {report.message} "
-            "(pass allow_unstable / --allow-unstable to run it anyway)"
+            f"{kind}: {message} (pass allow_unstable / --allow-unstable to run it anyway)"
         )
     return report
 
@@ -348,6 +367,8 @@ def prepare(
     h0: float | None = None,
     stiffness: Stiffness | None = None,
     allow_unstable: bool = False,
+    keys: dict[str, str] | None = None,
+    suspects: tuple[str, ...] = (),
 ) -> tuple[ForceController, StabilityReport]:
     """Build a controller and check its loop's stability, without running anything.
 
@@ -362,6 +383,8 @@ def prepare(
         h0: TD filter factor [s]; the control period by default.
         stiffness: the contact stiffness; the paper's by default.
         allow_unstable: return an unstable setup instead of raising.
+        keys: setting names for the message (see :func:`check_settings`).
+        suspects: the settings the user changed (see :func:`check_settings`).
 
     Returns:
         The fresh controller and its stability report.
@@ -387,6 +410,8 @@ def prepare(
         stiffness=stiffness,
         k=k,
         allow_unstable=allow_unstable,
+        keys=keys,
+        suspects=suspects,
     )
     return controller, report
 

@@ -1,27 +1,17 @@
-"""The safety supervisor of the whole-arm loop: force limit, sensor faults, contact loss.
+"""The safety supervisor of the whole-arm loop: force limit, sensor faults, contact.
 
 The supervisor sits between the sensor and the controller and between the controller and the
 commanded pose. It never changes a tick's numbers while nothing trips: readings pass through
-unchanged, the correction is only clamped when it leaves its limit or, after contact loss,
-moves toward the part faster than the re-approach speed. When something trips it either
-holds (sensor fault: the last good reading is used), or ends the run: it sets
-:attr:`Supervisor.status` and the loop retracts (force limit, sensor fault past its timeout)
-or stops (workspace, solver failure, tracking).
+unchanged, the correction is only clamped when it leaves its limit or, before the first touch
+and after contact loss, moves toward the part faster than the re-approach speed. When
+something trips it either holds (sensor fault: the last good reading is used), or ends the
+run: it sets :attr:`Supervisor.status` and the loop retracts (force limit, sensor fault past
+its timeout, a search for the part that found nothing) or stops (workspace, solver failure,
+tracking). At the end of a run that nothing stopped, :meth:`Supervisor.verdict` judges the
+contact itself: only a run that reached the part and pressed with the force loop engaged is
+``completed``.
 
-Run statuses and the exit codes ``fr5-admittance polish`` returns for them
-(:data:`EXIT_CODES`; 0 only for a completed run, 2 is reserved for bad input):
-
-==========================  ====  ==================================================
-status                      code  meaning
-==========================  ====  ==================================================
-``completed``               0     every tick of the path ran
-``aborted_force_limit``     3     the measured force exceeded ``safety.force_limit``
-``sensor_fault``            4     no good reading for ``safety.sensor_timeout``
-``solver_failure``          5     every QP backend failed: the arm was stopped
-``workspace_violation``     6     the tool tip left the ``safety.workspace`` box
-``unreachable``             7     the IK fell ``safety.tracking_limit`` behind the path
-``interrupted``             130   SIGINT / Ctrl-C (the log holds the ticks run)
-==========================  ====  ==================================================
+Run statuses, their exit codes and meanings are in :mod:`fr5_admittance.status`.
 """
 
 from __future__ import annotations
@@ -33,6 +23,7 @@ import numpy as np
 
 from .._checks import finite, float_values, non_negative, positive
 from ..errors import InvalidParameter
+from ..status import ABORT_STATUSES, EXIT_CODES, RETRACT_STATUSES, STATUSES
 
 __all__ = [
     "ABORT_STATUSES",
@@ -42,28 +33,6 @@ __all__ = [
     "SafetySettings",
     "Supervisor",
 ]
-
-#: Run statuses -> process exit codes (0 only for ``completed``).
-EXIT_CODES = {
-    "completed": 0,
-    "aborted_force_limit": 3,
-    "sensor_fault": 4,
-    "solver_failure": 5,
-    "workspace_violation": 6,
-    "unreachable": 7,
-    "interrupted": 130,
-}
-STATUSES = tuple(EXIT_CODES)
-#: Statuses after which the loop retracts the tool along the normal before it stops.
-RETRACT_STATUSES = ("aborted_force_limit", "sensor_fault")
-#: Statuses the supervisor sets during a run (the loop ends on any of them).
-ABORT_STATUSES = (
-    "aborted_force_limit",
-    "sensor_fault",
-    "solver_failure",
-    "workspace_violation",
-    "unreachable",
-)
 
 #: Force limit as a multiple of the set pressing force when no absolute limit is given.
 FORCE_LIMIT_RATIO = 2.0
@@ -84,6 +53,12 @@ TOOL_SPEED = 1.0
 CONTACT_FORCE = 0.5
 #: Out of contact for this long while pressing is contact loss [s].
 CONTACT_LOSS_TIME = 0.1
+#: A finite reading beyond the sensor's range this many ticks in a row is a real over-force
+#: (a saturated sensor), not a fault: one such tick is a spike and is held.
+OVER_RANGE_TICKS = 2
+#: Pressing ticks out of contact, after the set force was first reached, beyond which a run
+#: that otherwise ran to its end is ``contact_lost`` [-].
+CONTACT_LOSS_FRACTION = 0.05
 #: Speed [m/s] at which the correction may move toward the part before the first touch and
 #: after contact loss ...
 APPROACH_SPEED = 0.01
@@ -235,6 +210,15 @@ class Supervisor:
         self.reapproach = not self.touching_at_start
         self._felt = False  # the approach has felt the part (the TD restarted)
         self._force_prev: float | None = None  # no rise on the first reading
+        self._tick = 0  # the tick of the last reading
+        self._over_range = 0  # finite readings beyond the range in a row
+        self._searching = 0  # ticks the approach has held at its deepest without the force
+        # the contact over the run, for the verdict: the largest pressing force, whether half
+        # the set force was reached, and the pressing ticks (out of contact) after that
+        self.peak_force = 0.0
+        self.reached = False
+        self.pressing_ticks = 0
+        self.out_of_contact_ticks = 0
 
     def trip(self, status: str, tick: int, reason: str) -> None:
         """End the run with ``status`` at ``tick`` (the first trip wins)."""
@@ -254,6 +238,7 @@ class Supervisor:
             wrench: the sensor reading (6,) [N, N m].
             force: its pressing force [N].
         """
+        self._tick = tick
         values = wrench.tolist()
         fx, fy, fz = values[0], values[1], values[2]
         norm2 = fx * fx + fy * fy + fz * fz
@@ -261,6 +246,20 @@ class Supervisor:
         fault = not math.isfinite(sum(values) + norm2 + force)
         if not fault:
             fault = norm2 > self._range2
+            if fault:
+                # beyond the range but finite: a spike if alone, a real (saturating) force
+                # if it lasts; a NaN or a frozen reading is a fault however long it lasts
+                self._over_range += 1
+                if self._over_range >= OVER_RANGE_TICKS:
+                    self.trip(
+                        "aborted_force_limit",
+                        tick,
+                        f"the F/T reading {math.sqrt(norm2):.4g} N is beyond the sensor's range "
+                        f"{self.settings.sensor_range:.4g} N for {self._over_range} ticks: "
+                        "an over-force contact",
+                    )
+            else:
+                self._over_range = 0
         if not fault and self._stale_ticks:
             if force != 0.0 and values == self._last:
                 self._same += 1
@@ -306,6 +305,15 @@ class Supervisor:
             setpoint: the controller's (shaped) setpoint of this tick [N].
         """
         threshold = self.settings.contact_force
+        if desired > 0.0:
+            if force > self.peak_force:
+                self.peak_force = force
+            if self.reached:
+                self.pressing_ticks += 1
+                if force < threshold:
+                    self.out_of_contact_ticks += 1
+            elif force >= LANDING_FRACTION * desired:
+                self.reached = True
         if desired > 0.0 and setpoint > 2.0 * threshold and force < threshold:
             self._out_of_contact += 1
             if self._out_of_contact >= self._loss_ticks and not self.reapproach:
@@ -323,12 +331,74 @@ class Supervisor:
         return touch
 
     def correction(self, e: float, e_prev: float) -> float:
-        """Return the correction [m] clamped to its limit and, after contact loss, in rate."""
+        """Return the correction [m] clamped to its limit and, after contact loss, in rate.
+
+        A search for the part (before the first touch, or after contact loss) that holds at
+        the deepest correction allowed, ``-max_correction``, for ``contact_loss_time``
+        without reaching half the set force ends the run: ``no_contact`` if it never felt
+        the part, ``force_not_reached`` if it never pressed with half the force,
+        ``contact_lost`` if it had and lost it.
+        """
         limit = self.settings.max_correction
         clamped = min(max(e, -limit), limit)
         if self.reapproach:
             clamped = max(clamped, e_prev - self.settings.approach_speed * self.dt)
+            if clamped <= -limit:  # the search commands its deepest correction
+                self._searching += 1
+                if self._searching >= self._loss_ticks:
+                    self._give_up_search()
+            else:
+                self._searching = 0
         return clamped
+
+    def _give_up_search(self) -> None:
+        depth = f"{1e3 * self.settings.max_correction:.4g} mm (safety.max_correction)"
+        if self.reached:
+            status, what = "contact_lost", "lost the part"
+        elif self.peak_force >= self.settings.contact_force:
+            status, what = "force_not_reached", "never pressed with half the set force"
+        else:
+            status, what = "no_contact", "never touched the part"
+        self.trip(
+            status,
+            self._tick,
+            f"the tool {what}: it searched {depth} beyond the planned surface "
+            f"(peak force {self.peak_force:.3g} N)",
+        )
+
+    def verdict(self, tick: int, force: float) -> str:
+        """Judge a run that ran to its end; return (and set) its status.
+
+        ``no_contact`` if the pressing force never passed ``contact_force``,
+        ``force_not_reached`` if it never reached half of ``force`` [N] (the set force),
+        ``contact_lost`` if, after reaching it, more than :data:`CONTACT_LOSS_FRACTION` of
+        the pressing ticks were out of contact; otherwise ``completed``. A status already set
+        stays.
+        """
+        threshold = self.settings.contact_force
+        if self.peak_force < threshold:
+            self.trip(
+                "no_contact",
+                tick,
+                f"the pressing force never passed safety.contact_force = {threshold:g} N "
+                f"(peak {self.peak_force:.3g} N)",
+            )
+        elif not self.reached:
+            self.trip(
+                "force_not_reached",
+                tick,
+                f"the pressing force peaked at {self.peak_force:.3g} N, below half the set "
+                f"force {force:g} N",
+            )
+        elif self.out_of_contact_ticks > CONTACT_LOSS_FRACTION * self.pressing_ticks:
+            self.trip(
+                "contact_lost",
+                tick,
+                f"out of contact on {self.out_of_contact_ticks} of {self.pressing_ticks} "
+                f"pressing ticks after the set force was reached (more than "
+                f"{100 * CONTACT_LOSS_FRACTION:g} %)",
+            )
+        return self.status
 
     def workspace(self, tick: int, p_tip: object) -> None:
         """Trip ``workspace_violation`` if the tool tip [m] ((3,) array or floats) is outside."""

@@ -8,16 +8,15 @@ servo and IK. :func:`summarise` computes the metrics ``fr5-admittance polish`` r
 
 from __future__ import annotations
 
-import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from ..analysis import force_metrics
+from ..analysis.run_metrics import RunMetrics
 from ..config import Config
-from ..control import check_stability, make_controller
-from ..errors import InvalidParameter, UnstableSettings
+from ..errors import Fr5AdmittanceError, InvalidParameter
 from ..ik import (
     CartesianSpeedLimit,
     ConfigurationLimit,
@@ -28,30 +27,43 @@ from ..ik import (
 )
 from ..ik.backends import available
 from ..ik.limits import AccelerationLimit
-from ..planning import Phase, plan_line, plan_raster
+from ..planning import Phase
 from ..robot import RobotModel, load_robot
-from ..world import CylinderSection, HardSpot, PaperStiffness, Plane, SpringContact, Workpiece
-from .arm import ArmLoop
+from ..world import HardSpot, PaperStiffness, SpringContact
+from .arm import FORCE_METRIC_PHASES, ArmLoop
 from .arm_settings import safety_settings
 from .safety import Supervisor
 from .sensor import ForceTorqueSensor
 from .servo import JointServo
+from .setup import (
+    check_scenario_stability,
+    controller_from,
+    estimate,
+    reaction_time,
+    stiffness_range,
+    validate,
+    workpiece_from,
+)
 
 __all__ = [
+    "FORCE_METRIC_PHASES",
     "build",
+    "check_backends",
+    "check_reachable",
     "check_scenario_stability",
     "controller_from",
+    "estimate",
     "initial_configuration",
+    "reaction_time",
+    "stiffness_range",
     "summarise",
+    "validate",
     "workpiece_from",
 ]
 
 #: The tool's spin about its own axis is left free for a round pad (orientation costs about
 #: the tool's x, y, z).
 TOOL_ORIENTATION_COST = (1.0, 1.0, 0.0)
-#: Phases whose force counts in the force metrics: from the first touch to the end of the
-#: last pass, i.e. pressing with the set force (the initial overshoot included).
-FORCE_METRIC_PHASES = (Phase.CONTACT, Phase.LEAD_IN, Phase.POLISH, Phase.STEPOVER)
 #: Convergence of the start-up IK that puts the tool on the first path pose [m, rad].
 START_TOLERANCE = 1e-9
 #: Iterations allowed for that start-up IK, and its step [s] (an offline solve: the step only
@@ -66,103 +78,6 @@ REACH_ITERATIONS = 200
 #: Fallback QP backends tried, in order, for ``ik.fallback = "auto"`` (the first installed
 #: one that is not the primary).
 AUTO_FALLBACKS = ("daqp", "proxqp", "quadprog", "osqp")
-
-
-def _part_frame(config: Config) -> pin.SE3:
-    yaw = config["workpiece.yaw"]
-    R = pin.utils.rpyToMatrix(0.0, 0.0, yaw)
-    p = np.array([config["workpiece.x"], config["workpiece.y"], config["workpiece.z"]])
-    return pin.SE3(R, p)
-
-
-def workpiece_from(config: Config) -> Workpiece:
-    """Return the nominal and actual surfaces the settings describe."""
-    T = _part_frame(config).homogeneous
-    feed = config["path.feed"]
-    if config["surface.kind"] == "cylinder":
-        # axis along the part's x: passes along x run along the cylinder's length
-        nominal = CylinderSection(config["surface.radius"], (1.0, 0.0), True, T)
-        workpiece = Workpiece.exact(nominal)
-        if config["surface.deviation"] != "none":
-            raise InvalidParameter(
-                "surface.deviation",
-                config["surface.deviation"],
-                "'none' for a cylinder (the paper's slope and sine deviate from a plane)",
-            )
-    elif config["surface.deviation"] == "none":
-        workpiece = Workpiece.exact(Plane(T))
-    else:
-        workpiece = Workpiece.paper_case(
-            config["surface.deviation"],
-            feed,
-            (1.0, 0.0),
-            T,
-            slope_rate=config["surface.slope_rate"],
-            amplitude=config["surface.sine_amplitude"],
-            period=config["surface.sine_period"],
-        )
-    if config["surface.offset"] or config["surface.tilt"]:
-        shifted = Workpiece.with_registration_error(
-            workpiece.actual, config["surface.offset"], config["surface.tilt"]
-        )
-        workpiece = Workpiece(workpiece.nominal, shifted.actual)
-    return workpiece
-
-
-def _path(config: Config, workpiece: Workpiece):
-    common = dict(
-        feed_speed=config["path.feed"],
-        dt=config["sim.dt"],
-        approach_height=config["path.approach_height"],
-        contact_dwell=config["path.dwell"],
-        lead_in=config["path.lead_in"],
-        lead_out=config["path.lead_out"],
-        max_accel=config["path.max_accel"],
-    )
-    if config["path.kind"] == "line":
-        return plan_line(workpiece.nominal, (0.0, 0.0), config["path.length"], **common)
-    return plan_raster(
-        workpiece.nominal,
-        (0.0, 0.0),
-        (config["path.length"], config["path.width"]),
-        config["path.stepover"],
-        **common,
-    )
-
-
-def controller_from(config: Config):
-    """Return a fresh force controller for the settings' ``controller.*`` and ``td.*``."""
-    ki = config["controller.ki"] or None
-    dt = config["sim.dt"]
-    return make_controller(
-        config["controller.kind"],
-        m=config["controller.m"],
-        b=config["controller.b"],
-        k=config["controller.k"],
-        dt=dt,
-        sigma=None if ki else config["controller.sigma"],
-        ki=ki,
-        r0=config["td.r0"],
-        h0=config["td.h0"] or None,
-        r0_unit=config["td.r0_unit"],
-    )
-
-
-def check_scenario_stability(config: Config) -> None:
-    """Raise :class:`UnstableSettings` if the AAC loop is unstable over the stiffness range."""
-    if "AAC" not in config["controller.kind"]:
-        return
-    dt = config["sim.dt"]
-    k0, amp = config["env.stiffness"], config["env.stiffness_amplitude"]
-    sigma = config["controller.ki"] * dt or config["controller.sigma"]
-    k_max = k0 + amp
-    if config["env.hard_spot_factor"] > 1.0:
-        k_max *= config["env.hard_spot_factor"]
-    report = check_stability(
-        config["controller.m"], config["controller.b"], dt, sigma, max(k0 - amp, 1.0), k_max
-    )
-    if not report.stable:
-        raise UnstableSettings(report.message)
 
 
 def initial_configuration(
@@ -191,6 +106,15 @@ def initial_configuration(
     )
 
 
+def check_backends(config: Config) -> None:
+    """Raise :class:`InvalidParameter` unless ``ik.solver`` and ``ik.fallback`` are installed."""
+    installed = available()
+    for key in ("ik.solver", "ik.fallback"):
+        name = config[key]
+        if name not in ("", "auto") and name not in installed:
+            raise InvalidParameter(key, name, "an installed QP backend: " + ", ".join(installed))
+
+
 def _fallback(config: Config) -> str | None:
     name = config["ik.fallback"]
     if name == "auto":
@@ -199,59 +123,6 @@ def _fallback(config: Config) -> str | None:
             (b for b in AUTO_FALLBACKS if b in installed and b != config["ik.solver"]), None
         )
     return name or None
-
-
-def validate(config: Config, allow_unstable: bool = False):
-    """Check the settings together, before any robot is built; return the planned path.
-
-    Cross-setting checks the schema cannot make one key at a time: the QP backends are
-    installed, a lag servo has a time constant, the force loop is stable (unless
-    ``allow_unstable``), the safety limits are consistent, and every waypoint of the path
-    lies in the workspace box (the first one outside is named with its tick, time and
-    position).
-
-    Raises:
-        InvalidParameter: a setting, or a combination, is not allowed.
-        UnstableSettings: the force loop is unstable for the scenario's stiffness range.
-    """
-    installed = available()
-    for key in ("ik.solver", "ik.fallback"):
-        name = config[key]
-        if name not in ("", "auto") and name not in installed:
-            raise InvalidParameter(key, name, "an installed QP backend: " + ", ".join(installed))
-    if config["ik.solver"] == "auto":
-        raise InvalidParameter("ik.solver", "auto", "an installed QP backend name")
-    if config["servo.kind"] == "lag" and config["servo.tau"] <= 0.0:
-        raise InvalidParameter("servo.tau", config["servo.tau"], "> 0 [s] for a lag servo")
-    if config["path.kind"] == "raster" and config["path.stepover"] > config["path.width"]:
-        raise InvalidParameter(
-            "path.stepover",
-            config["path.stepover"],
-            f"<= path.width = {config['path.width']:g} [m]",
-        )
-    if not allow_unstable:
-        check_scenario_stability(config)
-    safety = safety_settings(config)
-    if config["safety.force_limit"] and config["safety.force_limit"] <= config["setpoint.force"]:
-        raise InvalidParameter(
-            "safety.force_limit",
-            config["safety.force_limit"],
-            f"> setpoint.force = {config['setpoint.force']:g} [N] (or 0 for the default)",
-        )
-    workpiece = workpiece_from(config)
-    path = _path(config, workpiece)
-    if config["safety.enabled"]:
-        outside = np.flatnonzero(safety.outside(path.p_world))
-        if outside.size:
-            k = int(outside[0])
-            raise InvalidParameter(
-                "path",
-                np.round(path.p_world[k], 4).tolist(),
-                f"waypoints inside the workspace box {list(safety.workspace_min)} .. "
-                f"{list(safety.workspace_max)} m (safety.workspace_*)",
-                f"first waypoint outside: tick {k}, t = {path.t[k]:.3f} s",
-            )
-    return workpiece, path
 
 
 def check_reachable(robot: RobotModel, path, frame: str, q0: np.ndarray, margin: float) -> None:
@@ -264,61 +135,80 @@ def check_reachable(robot: RobotModel, path, frame: str, q0: np.ndarray, margin:
     Raises:
         InvalidParameter: names the first waypoint out of reach (tick, time, position).
     """
-    step = np.linalg.norm(np.diff(path.p_world, axis=0), axis=1)
-    travelled = np.concatenate(([0.0], np.cumsum(step)))
-    marks = np.searchsorted(travelled, np.arange(0.0, travelled[-1], REACH_SPACING))
-    ticks = np.unique(np.concatenate((marks, [len(path.t) - 1])))
     task = FrameTask(frame, 1.0, TOOL_ORIENTATION_COST)
     limits = [ConfigurationLimit(robot, margin), VelocityLimit(robot)]
     ik = DiffIK(robot, [task], limits, START_STEP)
     q = np.array(q0, dtype=float)
-    for k in ticks:
-        task.set_target(pin.SE3(path.R_world_tool[k], path.p_world[k]))
-        robot.update(q)
-        for _ in range(REACH_ITERATIONS):
-            if np.linalg.norm(task.error(robot)[:3]) < REACH_TOLERANCE:
-                break
-            q = q + ik.step().dq
+    travelled, mark, previous = 0.0, 0.0, None
+    for window in path.windows():
+        p = window.p_world
+        points = p if previous is None else np.vstack((previous, p))
+        steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        along = np.cumsum(np.concatenate(([travelled], steps)))
+        if previous is not None:
+            along = along[1:]
+        travelled, previous = float(along[-1]), p[-1:]
+        picks = []
+        while mark <= along[-1]:  # the first tick at or beyond each REACH_SPACING mark
+            picks.append(int(np.searchsorted(along, mark)))
+            mark += REACH_SPACING
+        if window.stop == path.ticks:
+            picks.append(p.shape[0] - 1)
+        for local in dict.fromkeys(picks):
+            k = window.start + local
+            task.set_target(pin.SE3(window.R_world_tool[local], p[local]))
             robot.update(q)
-        else:
-            raise InvalidParameter(
-                "path",
-                np.round(path.p_world[k], 4).tolist(),
-                "waypoints the robot reaches within its joint limits (less ik.position_margin)",
-                f"first unreachable waypoint: tick {int(k)}, t = {path.t[k]:.3f} s",
-            )
+            for _ in range(REACH_ITERATIONS):
+                if np.linalg.norm(task.error(robot)[:3]) < REACH_TOLERANCE:
+                    break
+                q = q + ik.step().dq
+                robot.update(q)
+            else:
+                raise InvalidParameter(
+                    "path",
+                    np.round(p[local], 4).tolist(),
+                    "waypoints the robot reaches within its joint limits (less ik.position_margin)",
+                    f"first unreachable waypoint: tick {k}, t = {window.t[local]:.3f} s",
+                )
     robot.update(q0)
 
 
-def reaction_time(config: Config) -> float:
-    """Return how long [s] the arm takes to act on a force reading.
-
-    One tick, the servo's and the sensor's transport delays, the servo lag and the sensor
-    filter's time constant.
-    """
-    dt = config["sim.dt"]
-    ticks = 1 + config["servo.delay_ticks"] + config["sensor.delay_ticks"]
-    cutoff = config["sensor.cutoff_hz"]
-    filter_tau = 1.0 / (2.0 * math.pi * cutoff) if cutoff else 0.0
-    return ticks * dt + config["servo.tau"] + filter_tau
-
-
-def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
+def build(
+    config: Config,
+    allow_unstable: bool = False,
+    force: bool = False,
+    out: str | Path | None = None,
+    validated: tuple | None = None,
+) -> ArmLoop:
     """Return a ready-to-run :class:`ArmLoop` for the settings.
+
+    Args:
+        config: checked settings of :data:`POLISH_SCHEMA`.
+        allow_unstable: build a loop the stability check rejects.
+        force: build a run far larger than meant (see :func:`estimate`).
+        out: the folder the run will write to (its disk is checked for room).
+        validated: what :func:`~.setup.validate` returned for these settings, if it ran
+            already (it is not run twice).
+
+    The loop's ``warnings`` list settings that have no effect or a doubtful one.
 
     Raises:
         UnstableSettings: the force loop is unstable for the scenario's stiffness range
             (unless ``allow_unstable``).
         InvalidParameter: a setting is not allowed, or the path leaves the workspace or is
             out of reach (the first bad waypoint is named).
+        ConfigError: the run is too large (unless ``force``).
     """
-    workpiece, path = validate(config, allow_unstable)
+    workpiece, path, warnings = validated or validate(config, allow_unstable, force, out)
+    check_backends(config)
     dt = config["sim.dt"]
     robot = load_robot(
         config["robot.name"],
         tool=True,
         tool_offset=config["robot.tool_offset"],
         tool_mass=config["robot.tool_mass"],
+        tool_parent=config["robot.tool_parent"] or None,
+        home=config["robot.home"] or None,
     )
     stiffness = PaperStiffness(
         config["env.stiffness"], config["env.stiffness_amplitude"], config["env.stiffness_period"]
@@ -334,7 +224,8 @@ def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
     contact = SpringContact(
         workpiece.actual, stiffness, config["env.damping"], config["env.friction"]
     )
-    T_start = pin.SE3(path.R_world_tool[0], path.p_world[0])
+    first = path.window(0, 1)
+    T_start = pin.SE3(first.R_world_tool[0], first.p_world[0])
     q0 = initial_configuration(robot, T_start, "tool_tip", robot.home)
     check_reachable(robot, path, "tool_tip", q0, config["ik.position_margin"])
     task = FrameTask("tool_tip", 1.0, TOOL_ORIENTATION_COST)
@@ -351,7 +242,7 @@ def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
             safety_settings(config),
             dt,
             config["setpoint.force"],
-            touching_at_start=not np.any(path.phase == int(Phase.APPROACH)),
+            touching_at_start=int(first.phase[0]) != int(Phase.APPROACH),
             reaction_time=reaction_time(config),
         )
         if config["safety.tool_speed"] > 0.0:
@@ -374,7 +265,7 @@ def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
         config["servo.tau"] or None,
         config["servo.delay_ticks"],
     )
-    return ArmLoop(
+    loop = ArmLoop(
         dt=dt,
         robot=robot,
         path=path,
@@ -387,48 +278,34 @@ def build(config: Config, allow_unstable: bool = False) -> ArmLoop:
         force=config["setpoint.force"],
         q0=q0,
         supervisor=supervisor,
+        steady_window=config["sim.steady_window"],
     )
+    loop.warnings = warnings
+    return loop
 
 
-def summarise(loop: ArmLoop, steady_window: float) -> dict[str, Any]:
-    """Return the run's metrics: force (polishing phase), path error, joint margins, timing."""
-    data = loop.log.view()
-    phase = data["phase"]
-    polish = phase == int(Phase.POLISH)
-    pressing = np.isin(phase, [int(p) for p in FORCE_METRIC_PHASES])
-    summary: dict[str, Any] = {}
-    if np.count_nonzero(polish) >= 2:
-        metrics = force_metrics(
-            data["t"][pressing],
-            data["force_measured"][pressing],
-            loop.force,
-            steady_window=min(steady_window, float(np.ptp(data["t"][pressing]))),
+def summarise(loop: ArmLoop, steady_window: float | None = None) -> dict[str, Any]:
+    """Return the run's metrics: force (pressing phases), path error, joint margins, timing.
+
+    Every key is present; a metric the run did not get to is ``None`` (no steady window
+    reached, never settled, never polished). ``steady_window`` [s], if it differs from the
+    loop's, recomputes the metrics from the log in memory with that window.
+    """
+    metrics = loop.metrics
+    if metrics is None:
+        raise Fr5AdmittanceError("the loop has not run: no metrics yet")
+    if steady_window is not None and steady_window != metrics.steady_window:
+        fresh = RunMetrics(
+            metrics.force,
+            tuple(int(p) for p in FORCE_METRIC_PHASES),
+            int(Phase.POLISH),
+            metrics.pressing_end_time,
+            steady_window,
+            loop.robot.limits.lower,
+            loop.robot.limits.upper,
+            loop.robot.limits.velocity,
         )
-        summary.update(
-            peak_N=metrics.peak,
-            overshoot_N=metrics.overshoot,
-            steady_state_band_N=metrics.steady_state_band,
-            rms_N=metrics.rms,
-            settling_time_s=metrics.settling_time,
-        )
-        # tangential path error: the tip's offset from the plan, less its part along the
-        # tool axis (which the force loop moves on purpose)
-        offset = data["p_tip"][polish] - data["p_tip_planned"][polish]
-        axis = loop.path.R_world_tool[: len(polish)][polish][:, :, 2]
-        tangential = offset - np.sum(offset * axis, axis=1, keepdims=True) * axis
-        error = np.linalg.norm(tangential, axis=1)
-        summary.update(
-            path_error_rms_mm=1e3 * float(np.sqrt(np.mean(error**2))),
-            path_error_max_mm=1e3 * float(np.max(error)),
-        )
-    limits = loop.robot.limits
-    q = data["q"]
-    margin = np.minimum(q - limits.lower, limits.upper - q)
-    speed = np.abs(data["v_cmd"]) / limits.velocity
-    summary.update(
-        min_joint_margin_rad=float(np.min(margin)) if len(q) else math.nan,
-        max_joint_speed_ratio=float(np.max(speed)) if len(q) else math.nan,
-        ik_median_us=float(np.median(data["ik_us"])) if len(q) else math.nan,
-        ik_p99_us=float(np.percentile(data["ik_us"], 99)) if len(q) else math.nan,
-    )
-    return summary
+        for block in loop.log.blocks():
+            fresh.add(block)
+        metrics = fresh
+    return metrics.summary()

@@ -63,12 +63,3 @@ def replay(
     if html_out is not None:
         scene.export_html(html_out)
     return scene
-
-
-def __getattr__(name: str):
-    # ``replay_loop`` and ``replay_log`` live in ``viz.run`` (it imports this module).
-    if name in ("replay_loop", "replay_log"):
-        from . import run
-
-        return getattr(run, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -34,12 +34,12 @@ __all__ = [
     "MESH_CELL",
     "MESH_MARGIN",
     "error_clim",
-    "flatten_settings",
     "live_view_for",
+    "planned_points",
     "local_visualizer",
     "replay_arrays",
-    "replay_log",
     "replay_loop",
+    "replay_to_html",
     "workpiece_mesh",
 ]
 
@@ -51,6 +51,8 @@ MESH_CELL = 0.005
 MAX_MESH_CELLS = 200
 #: Planned-path vertices sent to meshcat at most (a 0.1 ms run has ~70k ticks).
 MAX_PATH_POINTS = 4000
+#: Log rows a replay reads at most (every s-th row of a longer log; it shows ~30 a second).
+REPLAY_ROWS = 200_000
 #: The colour map's ends are this percentile of |force error| while polishing: the first
 #: touch (error = -F_d) would otherwise wash out every steady-state deviation.
 CLIM_PERCENTILE = 99.0
@@ -139,18 +141,25 @@ class LoopLiveView:
         every_s: run time between two sent frames [s].
     """
 
-    def __init__(self, scene: PolishScene, every_s: float = DEFAULT_LIVE_PERIOD) -> None:
+    def __init__(
+        self, scene: PolishScene, every_s: float = DEFAULT_LIVE_PERIOD, dt: float = 0.0
+    ) -> None:
         self.scene = scene
         self.view = LiveView(scene, every_s)
+        self.dt = dt  # the control period [s], for the cheap check of the tick's time
         self._due = -math.inf
 
-    def __call__(self, tick: int, arrays: Mapping[str, np.ndarray]) -> None:
-        """Send tick ``tick`` of the loop's log arrays if it is due (~30 per simulated s)."""
-        t = float(arrays["t"][tick])
-        if t < self._due:  # cheap pre-check: this runs every control tick
+    def __call__(self, tick: int, log: Any) -> None:
+        """Send tick ``tick`` of the loop's log if it is due (~30 per simulated s)."""
+        t = tick * self.dt if self.dt else None
+        if t is not None and t < self._due:  # cheap pre-check: this runs every control tick
             return
-        error = float(arrays["force_measured"][tick] - arrays["force_desired"][tick])
-        self.view.update(t, arrays["q"][tick], arrays["force_world"][tick], error)
+        row = log.latest()
+        t = float(row["t"])
+        if t < self._due:
+            return
+        error = float(row["force_measured"] - row["force_desired"])
+        self.view.update(t, np.asarray(row["q"]), np.asarray(row["force_world"]), error)
         self._due = t + 0.999 * self.view.every_s
 
     @property
@@ -177,18 +186,31 @@ def live_view_for(
     owned = visualizer is None
     vis = local_visualizer() if owned else visualizer
     scene = PolishScene(loop.robot, vis, tool_frame=loop.tool_frame)
-    planned = np.asarray(loop.path.p_world, dtype=float)
+    planned = planned_points(loop.path, MAX_PATH_POINTS)
     scene.add_workpiece(*workpiece_mesh(loop.contact.surface, planned))
-    scene.add_planned_path(_thin(planned, MAX_PATH_POINTS))
+    scene.add_planned_path(planned)
     scene.set_state(loop.q0)
     if owned:
         print(f"meshcat live view: {vis.url()}", file=sys.stderr)
-    return LoopLiveView(scene, every_s)
+    return LoopLiveView(scene, every_s, loop.dt)
 
 
-def _replay_to_html(
+def planned_points(path: Any, most: int) -> np.ndarray:
+    """Return at most ``most`` (+1) points of a planned path: evenly spaced, and its last.
+
+    The path is read window by window: a long path is never held whole.
+    """
+    step = max(1, math.ceil(len(path) / most))
+    parts = [w.p_world[(-w.start) % step :: step] for w in path.windows()]
+    if (len(path) - 1) % step:
+        parts.append(path.window(len(path) - 1, len(path)).p_world)
+    return np.vstack(parts)
+
+
+def replay_to_html(
     arrays: Mapping[str, np.ndarray], robot: Any, surface: Surface, html_path: str | Path
 ) -> Path:
+    """Write one self-contained HTML replay of a run's arrays (see :func:`replay_arrays`)."""
     mesh = workpiece_mesh(surface, arrays["p_tip_planned"])
     vis = local_visualizer()
     try:
@@ -208,62 +230,5 @@ def replay_loop(loop: Any, html_path: str | Path) -> Path:
     Returns:
         The path written.
     """
-    arrays = replay_arrays(loop.log.view())
-    return _replay_to_html(arrays, loop.robot, loop.contact.surface, html_path)
-
-
-def flatten_settings(nested: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Return ``{"table.key": value}`` from nested tables (the inverse of ``as_nested``)."""
-    flat: dict[str, Any] = {}
-    for key, value in nested.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            flat.update(flatten_settings(value, name + "."))
-        else:
-            flat[name] = value
-    return flat
-
-
-def replay_log(log_path: str | Path, html_path: str | Path | None = None) -> Path:
-    """Rebuild the robot and workpiece from a polish log's settings; write its HTML replay.
-
-    Args:
-        log_path: a ``log.npz`` written by ``fr5-admittance polish``.
-        html_path: the HTML file; default ``replay.html`` next to the log.
-
-    Returns:
-        The path written.
-
-    Raises:
-        Fr5AdmittanceError: the log is missing, unreadable, empty or has no settings.
-    """
-    # imported here: the scenario builder pulls in the whole simulator
-    from ..robot import load_robot
-    from ..sim.arm_settings import POLISH_SCHEMA
-    from ..sim.log import load_log
-    from ..sim.scenario import workpiece_from
-
-    log_path = Path(log_path)
-    channels, meta = load_log(log_path)
-    settings = meta.get("settings")
-    if not isinstance(settings, Mapping):
-        raise Fr5AdmittanceError(
-            f"log file {str(log_path)!r} has no scenario settings (not written by polish?)"
-        )
-    arrays = replay_arrays(channels)
-    config = POLISH_SCHEMA.load(values=flatten_settings(settings))
-    robot = load_robot(
-        config["robot.name"],
-        tool=True,
-        tool_offset=config["robot.tool_offset"],
-        tool_mass=config["robot.tool_mass"],
-    )
-    surface = workpiece_from(config).actual
-    out = Path(html_path) if html_path is not None else log_path.with_name("replay.html")
-    return _replay_to_html(arrays, robot, surface, out)
-
-
-def _thin(points: np.ndarray, most: int) -> np.ndarray:
-    step = max(1, math.ceil(len(points) / most))
-    keep = np.unique(np.append(np.arange(0, len(points), step), len(points) - 1))
-    return points[keep]
+    arrays = replay_arrays(loop.log.sampled(REPLAY_ROWS))
+    return replay_to_html(arrays, loop.robot, loop.contact.surface, html_path)

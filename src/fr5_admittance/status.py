@@ -1,0 +1,106 @@
+"""How a run ended: one status name per outcome, its exit code and its meaning in words.
+
+Every run (``polish``, the fault matrix, a sweep row) ends with exactly one of these. Only
+``completed`` means the work was done: the tool reached the part, pressed with the force loop
+engaged and polished its whole path. Exit code 2 is not a status: it is reserved for input
+that is refused before anything runs.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+__all__ = [
+    "ABORT_STATUSES",
+    "CONTACT_STATUSES",
+    "EXIT_CODES",
+    "EXIT_USAGE",
+    "RETRACT_STATUSES",
+    "STATUSES",
+    "Status",
+    "describe",
+    "exit_code",
+]
+
+
+class Status(NamedTuple):
+    """One way a run can end.
+
+    Attributes:
+        name: the status as written in logs and JSON.
+        code: the process exit code of ``fr5-admittance polish``.
+        meaning: what happened, in words.
+    """
+
+    name: str
+    code: int
+    meaning: str
+
+
+#: Exit code of input refused before the run (settings, files, paths, resources).
+EXIT_USAGE = 2
+
+_TABLE = (
+    Status("completed", 0, "the tool reached the part and polished the whole path in contact"),
+    Status("failed", 1, "the run raised an unexpected error; the ticks run so far are saved"),
+    Status(
+        "aborted_force_limit",
+        3,
+        "the force passed safety.force_limit (or the sensor's range): the tool retracted",
+    ),
+    Status(
+        "sensor_fault",
+        4,
+        "no valid F/T reading for safety.sensor_timeout: the tool retracted",
+    ),
+    Status("solver_failure", 5, "every QP backend failed: the arm was stopped"),
+    Status("workspace_violation", 6, "the tool tip left the safety.workspace box: stopped"),
+    Status("unreachable", 7, "the arm fell safety.tracking_limit behind the path: stopped"),
+    Status(
+        "no_contact",
+        8,
+        "the tool never touched the part (no force above safety.contact_force while "
+        "pressing): the part is missing, lower than planned or faces away",
+    ),
+    Status(
+        "force_not_reached",
+        9,
+        "the tool touched the part but never pressed with half the set force",
+    ),
+    Status(
+        "contact_lost",
+        10,
+        "the tool reached the set force, then was out of contact on more than "
+        "5 % of the pressing ticks",
+    ),
+    Status("interrupted", 130, "stopped by Ctrl-C (SIGINT) before the path was done"),
+)
+
+STATUSES: dict[str, Status] = {status.name: status for status in _TABLE}
+#: Status name -> process exit code (0 only for ``completed``).
+EXIT_CODES: dict[str, int] = {status.name: status.code for status in _TABLE}
+#: Statuses the safety supervisor sets while a run goes on (the run ends at once).
+ABORT_STATUSES = (
+    "aborted_force_limit",
+    "sensor_fault",
+    "solver_failure",
+    "workspace_violation",
+    "unreachable",
+    "no_contact",
+    "force_not_reached",
+)
+#: Statuses after which the tool retracts along the normal before the run stops.
+RETRACT_STATUSES = ("aborted_force_limit", "sensor_fault", "no_contact", "force_not_reached")
+#: Statuses that say the force loop never did its work (judged on the contact itself).
+CONTACT_STATUSES = ("no_contact", "force_not_reached", "contact_lost")
+
+
+def exit_code(status: str) -> int:
+    """Return the exit code of ``status`` (1, as ``failed``, for a name not in the table)."""
+    return EXIT_CODES.get(status, EXIT_CODES["failed"])
+
+
+def describe(status: str) -> str:
+    """Return the meaning of ``status`` in words (the name itself if unknown)."""
+    known = STATUSES.get(status)
+    return known.meaning if known else status
