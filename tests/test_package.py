@@ -63,3 +63,12 @@ def test_usage_errors_exit_2(capsys):
     assert "error:" in capsys.readouterr().err
     assert main(["polish", "--scenario", "no-such-scenario"]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_readme_status_table_is_the_status_list():
+    from fr5_admittance._readme import block_of
+    from fr5_admittance.status import status_table
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    block = block_of(text, "statuses")
+    assert block.splitlines()[1:-1] == status_table().splitlines()

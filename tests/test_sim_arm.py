@@ -1,7 +1,7 @@
 """Closed-loop whole-arm polishing: the joint-space pipeline against the 1-D paper model.
 
-Every shipped scenario runs once per test session (a module cache), so the assertions below
-share the runs; together they take about a minute on a 2-core machine.
+Every shipped scenario runs once per test session (``conftest.arm_run``), so the assertions
+below share the runs with the README and golden-number tests.
 """
 
 from __future__ import annotations
@@ -11,24 +11,16 @@ import math
 import numpy as np
 import pytest
 
-from fr5_admittance.config import scenario_path
-from fr5_admittance.sim import POLISH_SCHEMA, build, paper1d, summarise
-from fr5_admittance.sim.scenario import FORCE_METRIC_PHASES, controller_from
+from conftest import arm_run
+from fr5_admittance.sim import paper1d
+from fr5_admittance.sim.setup import FORCE_METRIC_PHASES, controller_from
 
 pytestmark = pytest.mark.slow
 
-_RUNS: dict[tuple[str, str], tuple] = {}
-
 
 def run(scenario: str, controller: str):
-    """Run a shipped scenario with a controller once; return (config, loop, summary)."""
-    key = (scenario, controller)
-    if key not in _RUNS:
-        config = POLISH_SCHEMA.load(scenario_path(scenario), [f'controller.kind="{controller}"'])
-        loop = build(config)
-        loop.run()
-        _RUNS[key] = (config, loop, summarise(loop, config["sim.steady_window"]))
-    return _RUNS[key]
+    """Run a shipped scenario with a controller once a session; return (config, loop, summary)."""
+    return arm_run(scenario, controller)
 
 
 def one_d(config, ticks: int) -> paper1d.Paper1DResult:

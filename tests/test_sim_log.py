@@ -68,3 +68,76 @@ def test_save_writes_the_appended_rows(tmp_path):
     lines = csv.read_text().splitlines()
     assert lines[0] == "t [s],p_0 [m],p_1 [m],p_2 [m],flag"
     assert len(lines) == FLUSH_TICKS + 4
+
+
+def _filled(ticks: int, **options) -> TickLog:
+    log = TickLog(ticks, CHANNELS, **options)
+    for k in range(ticks):
+        log.append(_row(k))
+    return log
+
+
+def test_a_spooled_log_saves_the_same_file_as_one_in_memory(tmp_path, monkeypatch):
+    monkeypatch.setattr("fr5_admittance.sim.log.CHUNK_TICKS", 2 * FLUSH_TICKS)
+    ticks = 5 * FLUSH_TICKS + 11  # two full chunks spilled, a partial one in memory
+    memory = _filled(ticks)
+    spooled = _filled(ticks, memory_ticks=FLUSH_TICKS, spool_dir=tmp_path / "spool")
+    assert spooled.spooled and not memory.spooled
+    assert sorted(p.name for p in (tmp_path / "spool").iterdir()) == ["flag.raw", "p.raw", "t.raw"]
+    with pytest.raises(Fr5AdmittanceError, match="blocks"):
+        spooled.view()
+    a, _ = load_log(memory.save(tmp_path / "a")[0])
+    b, _ = load_log(spooled.save(tmp_path / "b")[0])
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+    for name in CHANNELS:
+        np.testing.assert_array_equal(a[name], b[name])
+    spooled.close()
+    assert not (tmp_path / "spool").exists()
+
+
+def test_a_long_log_without_a_spool_folder_is_refused():
+    with pytest.raises(Fr5AdmittanceError, match="spool"):
+        TickLog(100, CHANNELS, memory_ticks=10)
+
+
+def test_every_keeps_one_tick_in_n_and_the_blocks_see_every_tick():
+    seen: list[float] = []
+    log = _filled(1000, every=7, on_block=lambda block: seen.extend(block["t"].tolist()))
+    log.flush()
+    assert log.ticks == 1000 and log.count == len(range(0, 1000, 7))
+    np.testing.assert_array_equal(log.view()["t"], 0.001 * np.arange(0, 1000, 7))
+    assert seen == [0.001 * k for k in range(1000)]
+
+
+def test_sampled_strides_a_long_log_for_plots(tmp_path):
+    log = _filled(3 * FLUSH_TICKS, memory_ticks=FLUSH_TICKS, spool_dir=tmp_path / "s")
+    sampled = log.sampled(100)
+    stride = -(-3 * FLUSH_TICKS // 100)
+    np.testing.assert_array_equal(sampled["t"], 0.001 * np.arange(0, 3 * FLUSH_TICKS, stride))
+    log.close()
+
+
+def test_saved_files_share_the_mode_of_any_other_file(tmp_path):
+    log = _filled(10)
+    npz, csv = log.save(tmp_path / "log")
+    plain = tmp_path / "plain.txt"
+    plain.write_text("x")
+    modes = {p.stat().st_mode & 0o777 for p in (npz, csv, plain)}
+    assert len(modes) == 1
+
+
+@pytest.mark.parametrize(
+    "damage",
+    [
+        lambda data: data[: len(data) // 2],  # truncated
+        lambda data: b"PK\x03\x04" + b"\x00" * 64,  # a zip header and nothing
+        lambda data: data[:100] + bytes(200) + data[300:],  # bytes overwritten
+        lambda data: b"",  # empty
+    ],
+)
+def test_a_damaged_log_is_a_clear_error_naming_the_path(tmp_path, damage):
+    npz, _ = _filled(2 * FLUSH_TICKS).save(tmp_path / "log")
+    broken = tmp_path / "broken.npz"
+    broken.write_bytes(damage(npz.read_bytes()))
+    with pytest.raises(Fr5AdmittanceError, match="broken.npz"):
+        load_log(broken)

@@ -17,7 +17,7 @@ from .errors import Fr5AdmittanceError
 __all__ = ["build_parser", "main"]
 
 #: Sub-command modules under ``fr5_admittance.commands``, in the order ``--help`` lists them.
-COMMANDS = ("demo", "paper", "polish", "replay", "faults", "bench")
+COMMANDS = ("demo", "paper", "polish", "table", "replay", "faults", "bench")
 
 EXIT_OK = 0
 EXIT_USAGE = 2

@@ -20,6 +20,7 @@ __all__ = [
     "Status",
     "describe",
     "exit_code",
+    "status_table",
 ]
 
 
@@ -70,8 +71,9 @@ _TABLE = (
     Status(
         "contact_lost",
         10,
-        "the tool reached the set force, then was out of contact on more than "
-        "5 % of the pressing ticks",
+        "the tool reached the set force, then lost the part: a search past "
+        "safety.max_correction found nothing, or it was out of contact on more than 5 % of "
+        "the pressing ticks",
     ),
     Status("interrupted", 130, "stopped by Ctrl-C (SIGINT) before the path was done"),
 )
@@ -88,9 +90,16 @@ ABORT_STATUSES = (
     "unreachable",
     "no_contact",
     "force_not_reached",
+    "contact_lost",
 )
 #: Statuses after which the tool retracts along the normal before the run stops.
-RETRACT_STATUSES = ("aborted_force_limit", "sensor_fault", "no_contact", "force_not_reached")
+RETRACT_STATUSES = (
+    "aborted_force_limit",
+    "sensor_fault",
+    "no_contact",
+    "force_not_reached",
+    "contact_lost",
+)
 #: Statuses that say the force loop never did its work (judged on the contact itself).
 CONTACT_STATUSES = ("no_contact", "force_not_reached", "contact_lost")
 
@@ -104,3 +113,16 @@ def describe(status: str) -> str:
     """Return the meaning of ``status`` in words (the name itself if unknown)."""
     known = STATUSES.get(status)
     return known.meaning if known else status
+
+
+def status_table() -> str:
+    """Return the statuses as a Markdown table (the README's, which a test keeps current)."""
+    rows = ["| status | exit code | meaning |", "|---|---|---|"]
+    for status in sorted(_TABLE, key=lambda s: s.code):
+        rows.append(f"| `{status.name}` | {status.code} | {status.meaning} |")
+        if status.code == 1:
+            rows.append(
+                f"| bad input (any setting, file, path, too large a run) | {EXIT_USAGE} | "
+                "refused before anything runs, one `error:` line naming it |"
+            )
+    return "\n".join(rows)

@@ -57,7 +57,7 @@ def plot_force(
     ax.set_ylabel("pressing force [N]")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right")
+    ax.legend(loc="best", fontsize="small")
     return _save(fig, path)
 
 

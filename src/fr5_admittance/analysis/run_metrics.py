@@ -84,8 +84,9 @@ class RunMetrics:
     def add(self, block: Mapping[str, np.ndarray]) -> None:
         """Take the next ticks of the run (one row a tick).
 
-        The block holds ``t``, ``phase``, ``force_measured``, ``p_tip``, ``p_tip_planned``,
-        ``n_planned``, ``q``, ``v_cmd`` and ``ik_us``.
+        The block holds ``t``, ``phase``, ``force_measured`` (the force the controller used),
+        ``force_raw`` (the sensor's reading; the peak is the larger of the two), ``p_tip``,
+        ``p_tip_planned``, ``n_planned``, ``q``, ``v_cmd`` and ``ik_us``.
         """
         t = block["t"]
         n = t.shape[0]
@@ -97,6 +98,10 @@ class RunMetrics:
         pressing = np.isin(phase, self._pressing)
         if pressing.any():
             self._add_force(t[pressing], block["force_measured"][pressing])
+            raw = block["force_raw"][pressing]
+            raw = raw[np.isfinite(raw)]
+            if raw.size:  # the sensor's own largest reading, also where the loop held it
+                self._peak = max(self._peak, float(np.max(raw)))
         polish = phase == self._polish
         if polish.any():
             offset = block["p_tip"][polish] - block["p_tip_planned"][polish]
@@ -151,10 +156,17 @@ class RunMetrics:
         """True once the run has reached the planned last pressing tick."""
         return self._last_pressing is not None and self._last_pressing >= self.pressing_end_time
 
-    def summary(self) -> dict[str, Any]:
-        """Return the metrics; ``None`` for each one the run did not get to."""
+    def summary(self, held: bool = True) -> dict[str, Any]:
+        """Return the metrics; ``None`` for each one the run did not get to.
+
+        Args:
+            held: the run held the force to the end of its pressing phases (it completed).
+                A run that did not (no contact, never the force, lost it) has no steady state:
+                its band, RMS and settling time are ``None``, not its distance from the set
+                force.
+        """
         pressed = self._t0 is not None
-        finished = self.finished_pressing and self._window_ticks >= 2
+        finished = held and self.finished_pressing and self._window_ticks >= 2
         settling: float | None = None
         if finished and self._t0 is not None and not self._outside_pending:
             settling = 0.0 if not self._outside_ever else self._settled_at - self._t0

@@ -25,10 +25,11 @@ import numpy as np
 
 from .._checks import non_negative, positive
 from .._output import check_file, check_folder
+from .._readme import block_of, markers, update_block
 from ..analysis.metrics import ForceMetrics, StepMetrics, force_metrics, step_metrics
 from ..config import Config, Schema, Setting, scenario_path
 from ..control import TrackingDifferentiator
-from ..errors import ConfigError, InvalidParameter
+from ..errors import InvalidParameter
 from ..sim import paper1d
 from ..sim.paper1d import (
     CONTROLLERS,
@@ -83,8 +84,8 @@ AGREEMENT_TOLERANCE = 0.05
 BAND_FLOOR = 0.01
 
 #: Markers of the README block this command owns.
-README_START = "<!-- paper:start -->"
-README_END = "<!-- paper:end -->"
+README_BLOCK = "paper"
+README_START, README_END = markers(README_BLOCK)
 #: The shipped scenario read unless ``--config`` is given.
 SCENARIO = "paper"
 #: Where figures go unless ``--out`` is given (relative to the working directory).
@@ -589,40 +590,17 @@ def readme_block(rep: Reproduction, figure: str) -> str:
 
 
 def update_readme(readme: str | Path, block: str) -> bool:
-    """Replace the text between the README markers (inclusive) with ``block``.
-
-    Returns:
-        True if the file changed.
+    """Replace the README's paper block (markers included) with ``block``; True if changed.
 
     Raises:
         ConfigError: the file is missing or lacks exactly one pair of markers.
     """
-    path = Path(readme)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise ConfigError(f"README {str(path)!r} cannot be read: {error}") from None
-    if text.count(README_START) != 1 or text.count(README_END) != 1:
-        raise ConfigError(
-            f"README {str(path)!r} must hold exactly one {README_START} ... {README_END} block"
-        )
-    start = text.index(README_START)
-    end = text.index(README_END) + len(README_END)
-    if end < start:
-        raise ConfigError(f"README {str(path)!r}: {README_END} comes before {README_START}")
-    new = text[:start] + block + text[end:]
-    if new == text:
-        return False
-    path.write_text(new, encoding="utf-8")
-    return True
+    return update_block(readme, README_BLOCK, block)
 
 
 def readme_block_of(text: str) -> str:
-    """Return the marked block (markers included) of a README's text, or '' if none."""
-    if README_START not in text or README_END not in text:
-        return ""
-    start = text.index(README_START)
-    return text[start : text.index(README_END, start) + len(README_END)]
+    """Return the paper block (markers included) of a README's text, or '' if none."""
+    return block_of(text, README_BLOCK)
 
 
 def write_figures(rep: Reproduction, out: str | Path) -> dict[str, Path]:

@@ -33,15 +33,15 @@ from typing import Any
 
 from .._output import DeferredInterrupt, check_folder, safe_name
 from .._progress import ProgressBar
-from ..config import scenario_names, scenario_path
+from ..config import scenario_names
 from ..control import CONTROLLER_KINDS
 from ..errors import Fr5AdmittanceError
-from ..sim.arm_settings import POLISH_SCHEMA
+from ..runs import PLANTS, SUMMARY_KEYS, load_scenario, summary_of
 from ..sim.log import atomic_write
 from ..sim.setup import validate
-from ..status import ABORT_STATUSES, EXIT_CODES, describe, exit_code
+from ..status import ABORT_STATUSES, EXIT_CODES, exit_code
 
-__all__ = ["DEFAULT_OUT", "PLANT", "SUMMARY_KEYS", "register", "run_folder", "run_polish"]
+__all__ = ["DEFAULT_OUT", "SUMMARY_KEYS", "register", "run_folder", "run_polish"]
 
 #: Where ``polish`` writes when ``--out`` is not given.
 DEFAULT_OUT = Path("results/polish")
@@ -49,70 +49,12 @@ DEFAULT_OUT = Path("results/polish")
 PLANT = "kinematic"
 #: Rows of the log the plots draw at most (every s-th row of a longer log).
 PLOT_ROWS = 200_000
-#: Every key of the summary (``--json``), in order; a key a run did not get to is null.
-SUMMARY_KEYS = (
-    "scenario",
-    "robot",
-    "plant",
-    "controller",
-    "status",
-    "status_message",
-    "reason",
-    "status_tick",
-    "status_time_s",
-    "ticks",
-    "ticks_planned",
-    "force_N",
-    "force_limit_N",
-    "steady_window_s",
-    "peak_N",
-    "overshoot_N",
-    "steady_state_band_N",
-    "rms_N",
-    "settling_time_s",
-    "rise_time_s",
-    "path_error_rms_mm",
-    "path_error_max_mm",
-    "min_joint_margin_rad",
-    "max_joint_speed_ratio",
-    "ik_median_us",
-    "ik_p99_us",
-    "ticks_per_s",
-)
 
 
 def run_folder(out: Path, scenario: str, robot: str, controller: str) -> Path:
     """Return the folder of one run: ``out/SCENARIO-ROBOT-PLANT-CONTROLLER``."""
-    parts = (Path(scenario).stem, Path(robot).stem, PLANT, controller)
+    parts = (Path(scenario).stem, Path(robot).stem, PLANTS[0], controller)
     return Path(out) / "-".join(safe_name(p) for p in parts)
-
-
-def _summary(loop: Any, name: str, config, elapsed: float) -> dict[str, Any]:
-    from ..sim.scenario import summarise
-
-    meta = loop.log.meta
-    status = meta.get("status", "completed")
-    supervisor = loop.supervisor
-    summary: dict[str, Any] = dict.fromkeys(SUMMARY_KEYS)
-    summary.update(
-        scenario=name,
-        robot=config["robot.name"],
-        plant=PLANT,
-        controller=config["controller.kind"],
-        status=status,
-        status_message=describe(status),
-        reason=meta.get("reason"),
-        status_tick=meta.get("status_tick"),
-        status_time_s=meta.get("status_time_s"),
-        ticks=loop.log.ticks,
-        ticks_planned=loop.ticks,
-        force_N=loop.force,
-        force_limit_N=None if supervisor is None else supervisor.force_limit,
-        steady_window_s=loop.steady_window,
-    )
-    summary.update(summarise(loop))
-    summary["ticks_per_s"] = loop.log.ticks / elapsed if elapsed > 0 else None
-    return summary
 
 
 def run_polish(
@@ -148,10 +90,7 @@ def run_polish(
     """
     warn = warn or (lambda line: print(f"warning: {line}", file=sys.stderr))
     try:
-        sets = list(overrides)
-        if controller is not None:
-            sets.append(f'controller.kind="{controller}"')
-        config = POLISH_SCHEMA.load(scenario_path(scenario, arm=True), sets)
+        config = load_scenario(scenario, controller, tuple(overrides))
         name = Path(scenario).stem
         kind = config["controller.kind"]
         folder = run_folder(out or DEFAULT_OUT, name, config["robot.name"], kind)
@@ -186,11 +125,11 @@ def run_polish(
     loop.log.meta.update(
         scenario=name,
         robot=config["robot.name"],
-        plant=PLANT,
+        plant=PLANTS[0],
         controller=kind,
         settings=config.as_nested(),
     )
-    summary = _summary(loop, name, config, elapsed)
+    summary = summary_of(loop, name, config, elapsed)
     bar.close(summary["status"])
     saved = _write(loop, summary, folder, config, viz)
     if failure is not None:

@@ -36,13 +36,17 @@ TESTED_ARMS = ("fr5", "ur5", "ur10", "panda")
 GRIPPER_WORDS = ("finger", "gripper", "jaw")
 
 
-def arm_joints(model: pin.Model, mount: str) -> list[int]:
-    """Return the ids of the joints that move frame ``mount`` and are not gripper joints."""
+def _check_mount(model: pin.Model, mount: str, name: str) -> None:
     if not model.existFrame(mount):
         raise ModelError(
-            f"the robot has no frame {mount!r} to mount the tool on (robot.tool_parent); "
+            f"{name} has no frame {mount!r} to mount the tool on (robot.tool_parent); its "
             "frames include " + ", ".join(str(f.name) for f in list(model.frames)[-8:])
         )
+
+
+def arm_joints(model: pin.Model, mount: str) -> list[int]:
+    """Return the ids of the joints that move frame ``mount`` and are not gripper joints."""
+    _check_mount(model, mount, "the robot")
     parent = model.frames[model.getFrameId(mount)].parentJoint
     support = set(model.supports[parent])
     return [
@@ -109,6 +113,7 @@ def load_robot(
         robot = load_urdf(name) if name.lower().endswith(".urdf") else load_example_robot(name)
         mount = tool_parent or MOUNT_FRAMES.get(name.lower(), robot.frame_names[-1])
         robot = _arm_only(robot, mount, home)
+    _check_mount(robot.model, mount, robot.name)
     if spec is not None:
         attach_tool(robot, spec, mount)
     return robot

@@ -116,12 +116,18 @@ class ArmLoop:
         if self.ticks <= MEMORY_TICKS:
             self.open_log()
 
-    def open_log(self, spool_dir: str | Path | None = None, every: int = 1) -> TickLog:
+    def open_log(
+        self,
+        spool_dir: str | Path | None = None,
+        every: int = 1,
+        memory_ticks: int = MEMORY_TICKS,
+    ) -> TickLog:
         """Start a fresh log (and metrics) for the next run; return it.
 
         Args:
             spool_dir: folder for the chunks of a log too long for memory.
             every: keep one tick in ``every`` in the log (the metrics see every tick).
+            memory_ticks: rows the log holds in memory before it streams to ``spool_dir``.
         """
         spans = self.path.phase_spans()
         pressing = [(a, b) for phase, a, b in spans if phase in FORCE_METRIC_PHASES]
@@ -138,7 +144,12 @@ class ArmLoop:
             limits.velocity,
         )
         self.log = TickLog(
-            self.ticks, self.channels, every=every, spool_dir=spool_dir, on_block=self.metrics.add
+            self.ticks,
+            self.channels,
+            every=every,
+            memory_ticks=memory_ticks,
+            spool_dir=spool_dir,
+            on_block=self.metrics.add,
         )
         return self.log
 

@@ -221,7 +221,7 @@ class TickLog:
             self._held += take
             kept -= take
             keep = slice(part.stop, n, self.every)
-            if self.spooled and self._held == CHUNK_TICKS:
+            if self.spooled and self._held == self._columns[0].shape[0]:
                 self._spill()
 
     def _spill(self) -> None:

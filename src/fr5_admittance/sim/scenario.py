@@ -288,8 +288,9 @@ def summarise(loop: ArmLoop, steady_window: float | None = None) -> dict[str, An
     """Return the run's metrics: force (pressing phases), path error, joint margins, timing.
 
     Every key is present; a metric the run did not get to is ``None`` (no steady window
-    reached, never settled, never polished). ``steady_window`` [s], if it differs from the
-    loop's, recomputes the metrics from the log in memory with that window.
+    reached, never settled, never polished; no steady state at all unless the run
+    completed). ``steady_window`` [s], if it differs from the loop's, recomputes the metrics
+    from the log in memory with that window.
     """
     metrics = loop.metrics
     if metrics is None:
@@ -308,4 +309,4 @@ def summarise(loop: ArmLoop, steady_window: float | None = None) -> dict[str, An
         for block in loop.log.blocks():
             fresh.add(block)
         metrics = fresh
-    return metrics.summary()
+    return metrics.summary(held=loop.log.meta.get("status", "completed") == "completed")

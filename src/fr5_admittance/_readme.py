@@ -1,0 +1,52 @@
+"""Generated blocks of the README: the text between a pair of HTML comment markers.
+
+A command that owns a README table writes it with :func:`update_block` (``--update-readme``)
+and a test compares :func:`block_of` the README with what the command generates now, so the
+numbers a reader sees are the code's.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .errors import ConfigError
+
+__all__ = ["block_of", "markers", "update_block"]
+
+
+def markers(name: str) -> tuple[str, str]:
+    """Return the start and end markers of the block ``name``."""
+    return f"<!-- {name}:start -->", f"<!-- {name}:end -->"
+
+
+def block_of(text: str, name: str) -> str:
+    """Return block ``name`` of a README's text, markers included ('' if it has none)."""
+    start, end = markers(name)
+    if start not in text or end not in text:
+        return ""
+    first = text.index(start)
+    return text[first : text.index(end, first) + len(end)]
+
+
+def update_block(readme: str | Path, name: str, block: str) -> bool:
+    """Replace block ``name`` (markers included) of the file with ``block``; True if changed.
+
+    Raises:
+        ConfigError: the file is missing, or lacks exactly one pair of the markers in order.
+    """
+    path = Path(readme)
+    start, end = markers(name)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise ConfigError(f"README {str(path)!r} cannot be read: {error}") from None
+    if text.count(start) != 1 or text.count(end) != 1:
+        raise ConfigError(f"README {str(path)!r} must hold exactly one {start} ... {end} block")
+    first, last = text.index(start), text.index(end) + len(end)
+    if last < first:
+        raise ConfigError(f"README {str(path)!r}: {end} comes before {start}")
+    new = text[:first] + block + text[last:]
+    if new == text:
+        return False
+    path.write_text(new, encoding="utf-8")
+    return True

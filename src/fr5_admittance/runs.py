@@ -1,0 +1,147 @@
+"""One whole-arm run as a function: settings in, the ``polish --json`` summary out.
+
+:func:`run_scenario` is what ``fr5-admittance polish`` does without writing files: it loads
+a shipped scenario (or a TOML file), applies overrides, checks and builds the run, runs it
+and returns the summary with every key of :data:`SUMMARY_KEYS` (``None`` where the run did
+not get to a metric). Tables, sweeps and tests call it; ``polish`` adds the files.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from .config import Config, scenario_path
+from .errors import ConfigError
+from .sim.arm_settings import POLISH_SCHEMA
+from .status import describe
+
+__all__ = ["PLANTS", "SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
+
+#: The plants a run can drive.
+PLANTS = ("kinematic",)
+#: Every key of a run's summary (``polish --json``), in order; a key a run did not get to is
+#: null.
+SUMMARY_KEYS = (
+    "scenario",
+    "robot",
+    "plant",
+    "controller",
+    "status",
+    "status_message",
+    "reason",
+    "status_tick",
+    "status_time_s",
+    "ticks",
+    "ticks_planned",
+    "force_N",
+    "force_limit_N",
+    "steady_window_s",
+    "peak_N",
+    "overshoot_N",
+    "steady_state_band_N",
+    "rms_N",
+    "settling_time_s",
+    "rise_time_s",
+    "path_error_rms_mm",
+    "path_error_max_mm",
+    "min_joint_margin_rad",
+    "max_joint_speed_ratio",
+    "ik_median_us",
+    "ik_p99_us",
+    "ticks_per_s",
+)
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(value)
+
+
+def load_scenario(
+    scenario: str,
+    controller: str | None = None,
+    overrides: Mapping[str, Any] | tuple[str, ...] | list[str] | None = None,
+) -> Config:
+    """Return the checked settings of a whole-arm scenario with its overrides.
+
+    Args:
+        scenario: a shipped arm scenario's name or a TOML file.
+        controller: ``controller.kind`` to use.
+        overrides: ``{key: value}`` or ``["key=value", ...]`` settings, as ``--set`` takes.
+    """
+    sets = (
+        list(overrides or ())
+        if not isinstance(overrides, Mapping)
+        else [f"{key}={_toml_value(value)}" for key, value in overrides.items()]
+    )
+    if controller is not None:
+        sets.append(f"controller.kind={_toml_value(controller)}")
+    return POLISH_SCHEMA.load(scenario_path(scenario, arm=True), sets)
+
+
+def summary_of(loop: Any, name: str, config: Config, elapsed: float) -> dict[str, Any]:
+    """Return the summary of a loop that has run (see :data:`SUMMARY_KEYS`)."""
+    from .sim.scenario import summarise
+
+    meta = loop.log.meta
+    status = meta.get("status", "completed")
+    supervisor = loop.supervisor
+    summary: dict[str, Any] = dict.fromkeys(SUMMARY_KEYS)
+    summary.update(
+        scenario=name,
+        robot=config["robot.name"],
+        plant=PLANTS[0],
+        controller=config["controller.kind"],
+        status=status,
+        status_message=describe(status),
+        reason=meta.get("reason"),
+        status_tick=meta.get("status_tick"),
+        status_time_s=meta.get("status_time_s"),
+        ticks=loop.log.ticks,
+        ticks_planned=loop.ticks,
+        force_N=loop.force,
+        force_limit_N=None if supervisor is None else supervisor.force_limit,
+        steady_window_s=loop.steady_window,
+    )
+    summary.update(summarise(loop))
+    summary["ticks_per_s"] = loop.log.ticks / elapsed if elapsed > 0 else None
+    return summary
+
+
+def run_scenario(
+    scenario: str,
+    controller: str | None = None,
+    plant: str | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    *,
+    allow_unstable: bool = False,
+) -> dict[str, Any]:
+    """Run one whole-arm scenario in memory; return its summary (the keys of ``polish --json``).
+
+    Args:
+        scenario: a shipped arm scenario's name or a TOML file.
+        controller: ``controller.kind`` to use (the scenario's by default).
+        plant: the plant to drive (:data:`PLANTS`; ``"kinematic"`` by default).
+        overrides: ``{key: value}`` settings, as ``--set key=value`` takes them.
+        allow_unstable: run settings the stability check rejects.
+
+    Raises:
+        Fr5AdmittanceError: bad input, found before the run (one clear message).
+    """
+    if plant not in (None, *PLANTS):
+        raise ConfigError(f"plant {plant!r} is not known: expected one of {', '.join(PLANTS)}")
+    config = load_scenario(scenario, controller, overrides)
+    from .sim.scenario import build
+
+    loop = build(config, allow_unstable)
+    start = time.perf_counter()
+    loop.run()
+    return summary_of(loop, Path(scenario).stem, config, time.perf_counter() - start)

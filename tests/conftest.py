@@ -1,0 +1,26 @@
+"""Shared by the closed-loop tests: each shipped scenario x controller runs once a session."""
+
+from __future__ import annotations
+
+import time
+
+from fr5_admittance.runs import load_scenario, summary_of
+
+_RUNS: dict[tuple[str, str], tuple] = {}
+
+
+def arm_run(scenario: str, controller: str):
+    """Run a shipped scenario with a controller once a session; return (config, loop, summary).
+
+    The summary is built exactly as ``run_scenario`` and ``polish --json`` build it.
+    """
+    key = (scenario, controller)
+    if key not in _RUNS:
+        from fr5_admittance.sim.scenario import build
+
+        config = load_scenario(scenario, controller)
+        loop = build(config)
+        start = time.perf_counter()
+        loop.run()
+        _RUNS[key] = (config, loop, summary_of(loop, scenario, config, time.perf_counter() - start))
+    return _RUNS[key]
