@@ -24,3 +24,15 @@ def arm_run(scenario: str, controller: str):
         loop.run()
         _RUNS[key] = (config, loop, summary_of(loop, scenario, config, time.perf_counter() - start))
     return _RUNS[key]
+
+
+_PAPER: list = []
+
+
+def paper_reproduction():
+    """The default paper reproduction (shipped settings), run once a session."""
+    if not _PAPER:
+        from fr5_admittance.commands.paper import load_settings, reproduce
+
+        _PAPER.append(reproduce(load_settings()))
+    return _PAPER[0]

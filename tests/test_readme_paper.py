@@ -8,12 +8,11 @@ from pathlib import Path
 
 import pytest
 
+from conftest import paper_reproduction
 from fr5_admittance.commands.paper import (
     AGREEMENT_TOLERANCE,
-    load_settings,
     readme_block,
     readme_block_of,
-    reproduce,
     to_json,
 )
 from fr5_admittance.sim.paper1d import SURFACES
@@ -24,7 +23,7 @@ FIGURE = "docs/paper-fig9.png"
 
 @pytest.fixture(scope="module")
 def rep():
-    return reproduce(load_settings())
+    return paper_reproduction()
 
 
 def band(rep, surface, controller, variant="reference"):

@@ -57,3 +57,25 @@ def test_sigint_during_polish_leaves_a_readable_log(tmp_path):
     # and its log still replays
     html = replay_log(log_path, tmp_path / "replay.html")
     assert html.stat().st_size > 10_000
+
+
+def test_sigterm_is_handled_like_ctrl_c(tmp_path):
+    argv = [sys.executable, "-m", "fr5_admittance", "polish", "--scenario", "paper-plane"]
+    process = subprocess.Popen(
+        [*argv, "--out", str(tmp_path)], stderr=subprocess.PIPE, stdout=subprocess.PIPE
+    )
+    try:
+        seen = b""
+        while b"%" not in seen:
+            byte = process.stderr.read(1)
+            assert byte, "polish ended before it started ticking"
+            seen += byte
+        process.send_signal(signal.SIGTERM)
+        _, err = process.communicate(timeout=END_TIMEOUT)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 130
+    assert "interrupted at tick" in err.decode().strip().splitlines()[-1]
+    _, meta = load_log(tmp_path / "paper-plane-fr5-kinematic-TDAAC" / "log.npz")
+    assert meta["status"] == "interrupted"

@@ -90,26 +90,29 @@ def check_file(file: str | Path, what: str, suffix: str = "") -> Path:
 
 
 class DeferredInterrupt:
-    """Within the block, a Ctrl-C (SIGINT) is recorded in :attr:`pending` instead of raised.
+    """Within the block, a Ctrl-C (SIGINT) or SIGTERM is recorded in :attr:`pending`.
 
     The code inside checks :attr:`pending` between the steps it must not cut short (writing
     one file) and stops there. Outside the main thread it does nothing (signals go to the
     main thread only).
     """
 
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
     def __init__(self) -> None:
         self.pending = False
-        self._previous = None
+        self._previous: dict[int, object] = {}
 
     def _handler(self, signum, frame) -> None:
         self.pending = True
 
     def __enter__(self) -> DeferredInterrupt:
         if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._handler)
+            for number in self.SIGNALS:
+                self._previous[number] = signal.signal(number, self._handler)
         return self
 
     def __exit__(self, *exc) -> None:
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-            self._previous = None
+        for number, handler in self._previous.items():
+            signal.signal(number, handler)
+        self._previous = {}

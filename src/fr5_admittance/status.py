@@ -75,7 +75,7 @@ _TABLE = (
         "safety.max_correction found nothing, or it was out of contact on more than 5 % of "
         "the pressing ticks",
     ),
-    Status("interrupted", 130, "stopped by Ctrl-C (SIGINT) before the path was done"),
+    Status("interrupted", 130, "stopped by Ctrl-C (SIGINT) or SIGTERM before the path was done"),
 )
 
 STATUSES: dict[str, Status] = {status.name: status for status in _TABLE}

@@ -83,9 +83,10 @@ MAX_WHOLE_TICKS = 4_000_000
 #: Ticks per window when a path is read window by window.
 WINDOW_TICKS = 65_536
 
-#: ``evaluate(start, stop) -> (p_world, R_world_tool, v_world, phase)`` for ticks
-#: ``[start, stop)``; the times are ``dt * k``.
-Evaluator = Callable[[int, int], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
+#: ``evaluate(start, stop, orient) -> (p_world, R_world_tool, v_world, phase)`` for ticks
+#: ``[start, stop)`` (``R_world_tool`` only if ``orient``, else ``None``); the times are
+#: ``dt * k``.
+Evaluator = Callable[[int, int, bool], tuple]
 
 
 @dataclass(frozen=True)
@@ -94,15 +95,16 @@ class PathWindow:
 
     Attributes:
         start: the first tick.
-        t: times [s]; p_world, R_world_tool, v_world, w_world, phase: as the path's.
+        t: times [s]; p_world, R_world_tool, v_world, w_world, phase: as the path's
+            (``R_world_tool`` and ``w_world`` are ``None`` in a window without orientations).
     """
 
     start: int
     t: np.ndarray
     p_world: np.ndarray
-    R_world_tool: np.ndarray
+    R_world_tool: np.ndarray | None
     v_world: np.ndarray
-    w_world: np.ndarray
+    w_world: np.ndarray | None
     phase: np.ndarray
 
     @property
@@ -171,7 +173,7 @@ class PolishingPath:
         """A path from arrays (N, ...) sampled at ``dt`` [s] (e.g. a recorded one)."""
         arrays = [np.asarray(a) for a in (p_world, R_world_tool, v_world, phase)]
 
-        def evaluate(start: int, stop: int) -> tuple[np.ndarray, ...]:
+        def evaluate(start: int, stop: int, orient: bool = True) -> tuple:
             return tuple(a[start:stop] for a in arrays)
 
         return cls(dt, arrays[0].shape[0], evaluate, **info)
@@ -184,14 +186,24 @@ class PolishingPath:
         """Time [s] of the last tick."""
         return (self.ticks - 1) * self.dt
 
-    def window(self, start: int, stop: int) -> PathWindow:
-        """Return the samples of ticks ``[start, stop)`` (clipped to the path)."""
+    def window(self, start: int, stop: int, orient: bool = True) -> PathWindow:
+        """Return the samples of ticks ``[start, stop)`` (clipped to the path).
+
+        ``orient=False`` leaves out the orientations and angular velocities (``None``): the
+        positions, velocities and phases cost a fraction of them.
+        """
         start, stop = max(0, start), min(self.ticks, stop)
         if stop <= start:
             raise IndexError(f"empty path window [{start}, {stop}) of {self.ticks} ticks")
+        if not orient:
+            p, _, v, phase = self._evaluate(start, stop, False)
+            t = self.dt * np.arange(start, stop)
+            return PathWindow(
+                start, *map(_read_only, (t, p)), None, _read_only(v), None, _read_only(phase)
+            )
         # one tick beyond each end for the central differences of the angular velocity
         lo, hi = max(0, start - 1), min(self.ticks, stop + 1)
-        p, R, v, phase = self._evaluate(lo, hi)
+        p, R, v, phase = self._evaluate(lo, hi, True)
         w = angular_velocity(R, self.dt)  # one-sided only at the path's own ends
         keep = slice(start - lo, stop - lo)
         return PathWindow(
@@ -204,10 +216,10 @@ class PolishingPath:
             _read_only(phase[keep]),
         )
 
-    def windows(self, size: int = WINDOW_TICKS):
+    def windows(self, size: int = WINDOW_TICKS, orient: bool = True):
         """Yield :class:`PathWindow` s of ``size`` ticks covering the path in order."""
         for start in range(0, self.ticks, size):
-            yield self.window(start, start + size)
+            yield self.window(start, start + size, orient)
 
     def _all(self) -> PathWindow:
         if self._whole is None:
@@ -230,7 +242,7 @@ class PolishingPath:
         """Return ``[(phase, first tick, last tick + 1), ...]``: the path's phases in order."""
         if self._spans is None:
             spans: list[tuple[Phase, int, int]] = []
-            for window in self.windows():
+            for window in self.windows(orient=False):
                 codes = window.phase
                 edges = np.flatnonzero(np.diff(codes)) + 1
                 for a, b in zip(np.r_[0, edges], np.r_[edges, codes.size], strict=True):

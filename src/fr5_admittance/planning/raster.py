@@ -190,7 +190,7 @@ def _sample(surface: Surface, segments: list[_Segment], dt: float, **info: float
     total = float(ends[-1])
     count = int(math.ceil(total / dt - 1e-9)) + 1
 
-    def evaluate(first: int, stop: int) -> tuple[np.ndarray, ...]:
+    def evaluate(first: int, stop: int, orient: bool = True) -> tuple[np.ndarray | None, ...]:
         t_eval = np.minimum(dt * np.arange(first, stop), total)
         index = np.minimum(np.searchsorted(ends, t_eval, side="right"), len(segments) - 1)
         n = stop - first
@@ -206,7 +206,7 @@ def _sample(surface: Surface, segments: list[_Segment], dt: float, **info: float
                 xy[ticks], p[ticks], v[ticks], heading[ticks], phase[ticks] = out
         if stop == count:
             v[-1] = 0.0  # the final tick holds the end pose
-        return p, _orientations(surface, xy, heading), v, phase
+        return p, _orientations(surface, xy, heading) if orient else None, v, phase
 
     return PolishingPath(dt, count, evaluate, **info)
 

@@ -49,8 +49,8 @@ FLUSH_TICKS = 256
 MEMORY_TICKS = 1_000_000
 #: Rows of one spooled chunk (a multiple of FLUSH_TICKS).
 CHUNK_TICKS = 65_536
-#: Rows written to the CSV at a time.
-CSV_BLOCK = 65_536
+#: Rows written to the CSV at a time (their text is ~100 bytes a value while it is formed).
+CSV_BLOCK = 4096
 
 Channels = Mapping[str, tuple[tuple[int, ...], str]]
 

@@ -140,7 +140,7 @@ def check_reachable(robot: RobotModel, path, frame: str, q0: np.ndarray, margin:
     ik = DiffIK(robot, [task], limits, START_STEP)
     q = np.array(q0, dtype=float)
     travelled, mark, previous = 0.0, 0.0, None
-    for window in path.windows():
+    for window in path.windows(orient=False):
         p = window.p_world
         points = p if previous is None else np.vstack((previous, p))
         steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
@@ -156,7 +156,8 @@ def check_reachable(robot: RobotModel, path, frame: str, q0: np.ndarray, margin:
             picks.append(p.shape[0] - 1)
         for local in dict.fromkeys(picks):
             k = window.start + local
-            task.set_target(pin.SE3(window.R_world_tool[local], p[local]))
+            pose = path.window(k, k + 1)
+            task.set_target(pin.SE3(pose.R_world_tool[0], pose.p_world[0]))
             robot.update(q)
             for _ in range(REACH_ITERATIONS):
                 if np.linalg.norm(task.error(robot)[:3]) < REACH_TOLERANCE:

@@ -251,7 +251,7 @@ def validate(
     check_estimate(estimate(config, path), force, out)
     _check_timing(config, path)
     if config["safety.enabled"]:
-        for window in path.windows():
+        for window in path.windows(orient=False):
             outside = np.flatnonzero(safety.outside(window.p_world))
             if outside.size:
                 k = int(outside[0])
