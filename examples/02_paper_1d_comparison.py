@@ -11,7 +11,8 @@ from __future__ import annotations
 from _common import SMOKE, out_dir
 from fr5_admittance.analysis.metrics import force_metrics
 from fr5_admittance.analysis.paper_plots import plot_force_tracking
-from fr5_admittance.sim import paper1d
+from fr5_admittance.control import make_controller
+from fr5_admittance.paper import CONTROLLERS, paper_surface, simulate
 
 DT = 1e-4  # [s] control period (the reproduction's 0.1 ms)
 FORCE = 50.0  # [N]
@@ -22,16 +23,17 @@ GAINS = dict(m=1.0, b=125.0, dt=DT, sigma=0.002, r0=500.0)  # paper V.A (r0: our
 
 def main() -> None:
     """Run the three controllers on the slope, print the table, write the figure."""
-    surface = paper1d.Surface("slope", slope_rate=0.01)
+    surface = paper_surface("slope", slope_rate=0.01)
     curves = {}
     print(f"{'controller':<8}  {'peak [N]':>8}  {'steady band [N]':>15}")
-    for kind in paper1d.CONTROLLERS:
+    for kind in CONTROLLERS:
         options = dict(GAINS)
         if kind == "AC":
             options.pop("sigma")
         if kind != "TD+AAC":
             options.pop("r0")
-        result = paper1d.run(kind, f_desired=FORCE, duration=DURATION, surface=surface, **options)
+        controller = make_controller(kind, **options)
+        result = simulate(controller, f_desired=FORCE, duration=DURATION, surface=surface)
         metrics = force_metrics(result.t, result.force, FORCE, WINDOW)
         print(f"{kind:<8}  {metrics.peak:>8.2f}  {metrics.steady_state_band:>15.3f}")
         curves[kind] = (result.t, result.force)

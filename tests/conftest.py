@@ -32,7 +32,7 @@ _PAPER: list = []
 def paper_reproduction():
     """The default paper reproduction (shipped settings), run once a session."""
     if not _PAPER:
-        from fr5_admittance.commands.paper import load_settings, reproduce
+        from fr5_admittance.paper import load_settings, reproduce
 
         _PAPER.append(reproduce(load_settings()))
     return _PAPER[0]

@@ -118,7 +118,7 @@ def test_a_fifo_is_refused_not_read_forever(tmp_path, capsys):
         (["safety.contact_force=6"], ["safety.contact_force", "half the set force"]),
         (["sim.steady_window=100"], ["sim.steady_window", "pressing phases"]),
         (["controller.m=1e-9"], ["controller.m = 1e-09", "stable from controller.m >="]),
-        (["sim.dt=10"], ["sim.dt = 10", "stable from sim.dt <="]),
+        (["sim.dt=0.5", "safety.stale_time=0"], ["sim.dt = 0.5", "stable from sim.dt <="]),
         (["controller.sigma=0.5"], ["controller.sigma = 0.5", "largest stable"]),
         (['controller.kind="AC"', "controller.b=1e6"], ["controller.b = 1e+06"]),
         (["env.stiffness=1e9"], ["contact stiffness", "stable up to"]),
@@ -145,11 +145,11 @@ def test_the_paper_settings_are_not_a_polish_scenario(capsys, tmp_path):
     ("sets", "needles"),
     [
         (["sim.duration=1e7"], ["sim.duration = 1e+07", "memory", "even with --force"]),
-        (["sim.dt=10"], ["sim.dt = 10", "stable from sim.dt <="]),
+        (["sim.dt=0.5"], ["sim.dt = 0.5", "stable from sim.dt <="]),
         (["variants.dt=0.5"], ["variants.dt = 0.5"]),
         (["controller.m=1e-9"], ["controller.m = 1e-09"]),
         (["controller.sigma=0.2"], ["controller.sigma"]),
-        (["sim.delay_ticks=-3"], ["sim.delay_ticks"]),
+        (["servo.delay_ticks=-3"], ["servo.delay_ticks"]),
     ],
 )
 def test_paper_settings_refused_before_running(sets, needles, capsys, tmp_path):

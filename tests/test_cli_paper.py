@@ -11,14 +11,9 @@ import json
 import pytest
 
 from fr5_admittance.cli import main
-from fr5_admittance.commands.paper import (
-    FIGURE_FILES,
-    README_END,
-    README_START,
-    load_settings,
-    settings_schema,
-)
 from fr5_admittance.config import scenario_path
+from fr5_admittance.paper import PAPER_SCHEMA, load_settings
+from fr5_admittance.paper.report import FIGURE_FILES, README_END, README_START
 
 SHORT = ["--set", "sim.duration=0.6", "--set", "sim.steady_window=0.2"]
 RUN_KEYS = {
@@ -77,11 +72,23 @@ def test_text_mode_prints_the_tables(tmp_path, capsys):
     assert "| sine | TD+AAC |" in text
 
 
-def test_shipped_toml_matches_the_schema_defaults():
+def test_shipped_toml_sets_the_papers_values_with_the_arms_keys():
     shipped = load_settings()
-    defaults = settings_schema().defaults()
-    assert dict(shipped) == dict(defaults)
-    assert all(source == str(scenario_path("paper")) for source in shipped.sources.values())
+    from_file = {
+        k for k, source in shipped.sources.items() if source == str(scenario_path("paper"))
+    }
+    # the reproduction's own settings, the controller's, the contact's, the motion's and the
+    # servo's: the same keys as a whole-arm scenario's
+    assert {
+        "sim.dt",
+        "controller.sigma",
+        "td.r0",
+        "env.stiffness",
+        "surface.sine_period",
+    } <= from_file
+    assert {"servo.kind", "servo.tau", "servo.delay_ticks"} <= from_file
+    assert shipped["sim.dt"] == 1e-4 and shipped["controller.sigma"] == 0.002
+    assert set(PAPER_SCHEMA.settings) >= from_file
 
 
 @pytest.mark.parametrize(
@@ -90,7 +97,7 @@ def test_shipped_toml_matches_the_schema_defaults():
         ("sim.dtt=0.001", "did you mean 'sim.dt'"),
         ("sim.dt=-1", "sim.dt"),
         ("sim.dt=fast", "wrong type"),
-        ("sim.delay_ticks=-2", "sim.delay_ticks"),
+        ("servo.delay_ticks=-2", "servo.delay_ticks"),
         ("controller.sigma=0", "controller.sigma"),
         ("sim.steady_window=30", "sim.steady_window"),
         ("env.stiffness_amplitude=7000", "env.stiffness_amplitude"),

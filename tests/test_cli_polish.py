@@ -78,9 +78,9 @@ def test_a_path_out_of_reach_midway_names_its_first_bad_waypoint(tmp_path, capsy
 
 def test_a_run_that_fails_midway_still_saves_its_ticks(tmp_path, monkeypatch):
     from fr5_admittance.commands.polish import run_polish
-    from fr5_admittance.sim.arm import ArmLoop
+    from fr5_admittance.runner import Runner
 
-    run = ArmLoop.run
+    run = Runner.run
 
     def failing(self, progress=None, on_tick=None):
         def tick(k, arrays):
@@ -89,7 +89,7 @@ def test_a_run_that_fails_midway_still_saves_its_ticks(tmp_path, monkeypatch):
 
         return run(self, progress, tick)
 
-    monkeypatch.setattr(ArmLoop, "run", failing)
+    monkeypatch.setattr(Runner, "run", failing)
     with pytest.raises(RuntimeError, match="saved in"):
         run_polish(
             "fr5-experiment",

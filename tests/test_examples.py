@@ -17,6 +17,7 @@ EXPECTED = {
     "04_polish_plane_slope_sine.py": ["paper-sine   TD+AAC"],
     "05_freeform_meshcat.py": ["freeform TD+AAC: peak", "05_freeform.html"],
     "06_fr5_experiment.py": ["AAC", "TD+AAC"],
+    "07_custom_controller.py": ["TD+PI     completed", "PI        completed"],
 }
 
 

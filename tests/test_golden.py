@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from conftest import arm_run, paper_reproduction
-from fr5_admittance.commands.paper import to_json
+from fr5_admittance.paper.report import to_json
 
 pytestmark = pytest.mark.slow
 DATA = Path(__file__).resolve().parent / "data"

@@ -72,3 +72,25 @@ def test_readme_status_table_is_the_status_list():
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     block = block_of(text, "statuses")
     assert block.splitlines()[1:-1] == status_table().splitlines()
+
+
+def test_readme_settings_block_is_what_the_command_generates_now():
+    from fr5_admittance.commands.settings import readme_block, readme_block_of, rows
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert readme_block_of(text) == readme_block(rows()), (
+        "README is stale: run `fr5-admittance settings --update-readme README.md`"
+    )
+
+
+def test_every_setting_is_listed_once_with_what_it_allows():
+    from fr5_admittance.commands.settings import rows
+
+    listing = rows()
+    keys = [row["key"] for row in listing]
+    assert len(keys) == len(set(keys))
+    assert {"servo.tau", "surface.slope_rate", "sim.duration", "controller.b"} <= set(keys)
+    assert not any(k.startswith(("sim.servo", "env.slope", "env.sine")) for k in keys)
+    shared = {row["key"] for row in listing if row["used_by"] == "arm, paper"}
+    assert {"servo.tau", "servo.delay_ticks", "surface.sine_period", "td.r0"} <= shared
+    assert all(row["allowed"] for row in listing)

@@ -9,13 +9,13 @@ from pathlib import Path
 import pytest
 
 from conftest import paper_reproduction
-from fr5_admittance.commands.paper import (
+from fr5_admittance.paper import SURFACES
+from fr5_admittance.paper.report import (
     AGREEMENT_TOLERANCE,
     readme_block,
     readme_block_of,
     to_json,
 )
-from fr5_admittance.sim.paper1d import SURFACES
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURE = "docs/paper-fig9.png"

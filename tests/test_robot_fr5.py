@@ -22,7 +22,7 @@ from fr5_admittance.robot import (
 from fr5_admittance.robot.fr5 import FR5_URDF_ENV
 
 HALF_PI = 0.5 * math.pi
-# Standard DH table of the FR5 (fr5-facts): (a, d, alpha) per joint [m, m, rad].
+# Standard DH table of the FR5 (the maker's published parameters): (a, d, alpha) per joint.
 DH_TABLE = [
     (0.0, 0.152, HALF_PI),
     (-0.425, 0.0, 0.0),

@@ -12,8 +12,8 @@ from fr5_admittance.errors import InvalidParameter
 from fr5_admittance.ik import CartesianSpeedLimit
 from fr5_admittance.robot import load_robot
 from fr5_admittance.sim.arm_settings import POLISH_SCHEMA
-from fr5_admittance.sim.safety import EXIT_CODES, SafetySettings, Supervisor
 from fr5_admittance.sim.scenario import build
+from fr5_admittance.stack.supervisor import EXIT_CODES, SafetySettings, Supervisor
 
 DT = 0.008
 SHORT = ['path.kind="line"', "path.length=0.01", "path.dwell=0.3", "sim.steady_window=0.3"]

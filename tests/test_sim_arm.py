@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from conftest import arm_run
-from fr5_admittance.sim import paper1d
+from fr5_admittance.paper import Paper1DResult, paper_surface, simulate
 from fr5_admittance.sim.setup import FORCE_METRIC_PHASES, controller_from
+from fr5_admittance.world import PaperStiffness
 
 pytestmark = pytest.mark.slow
 
@@ -23,19 +24,19 @@ def run(scenario: str, controller: str):
     return arm_run(scenario, controller)
 
 
-def one_d(config, ticks: int) -> paper1d.Paper1DResult:
+def one_d(config, ticks: int) -> Paper1DResult:
     """The 1-D paper model at the scenario's settings, for ``ticks`` control ticks."""
     deviation = config["surface.deviation"]
-    surface = paper1d.Surface(
+    surface = paper_surface(
         "plane" if deviation == "none" else deviation,
         config["surface.slope_rate"],
         config["surface.sine_amplitude"],
         config["surface.sine_period"],
     )
-    stiffness = paper1d.Stiffness(
+    stiffness = PaperStiffness(
         config["env.stiffness"], config["env.stiffness_amplitude"], config["env.stiffness_period"]
     )
-    return paper1d.simulate(
+    return simulate(
         controller_from(config),
         f_desired=config["setpoint.force"],
         duration=ticks * config["sim.dt"],

@@ -8,7 +8,9 @@ unstable gains) end with one message on stderr and exit code 2, never a tracebac
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
+import os
 import signal
 import sys
 import threading
@@ -19,18 +21,23 @@ from .errors import Fr5AdmittanceError
 __all__ = ["build_parser", "main"]
 
 #: Sub-command modules under ``fr5_admittance.commands``, in the order ``--help`` lists them.
-COMMANDS = ("demo", "paper", "polish", "table", "replay", "faults", "bench")
+COMMANDS = ("demo", "paper", "polish", "table", "replay", "faults", "bench", "settings")
 
 EXIT_OK = 0
 EXIT_USAGE = 2
+#: Interrupted (Ctrl-C or SIGTERM); the output's reader went away (SIGPIPE's code); the
+#: output could not be written (a full disk under stdout).
+EXIT_INTERRUPTED = 130
+EXIT_PIPE = 141
+EXIT_OUTPUT = 1
+_OUTPUT_ERRORS = (errno.ENOSPC, errno.EIO, errno.EBADF, errno.EDQUOT)
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse parser whose usage errors follow our one-message, exit-2 rule."""
+    """argparse parser whose usage errors follow our one-line, exit-2 rule."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.print_usage(sys.stderr)
-        print(f"error: {message}", file=sys.stderr)
+        print(f"error: {message} (see `{self.prog} --help`)", file=sys.stderr)
         raise SystemExit(EXIT_USAGE)
 
 
@@ -59,16 +66,34 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminated)
-    parser = build_parser()
-    args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or EXIT_OK)
-    except Fr5AdmittanceError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        try:
+            return int(args.func(args) or EXIT_OK)
+        except Fr5AdmittanceError as error:
+            print(f"error: {error}", file=sys.stderr)
+            return EXIT_USAGE
+    except KeyboardInterrupt as interrupt:
+        print(f"error: {interrupt or 'interrupted: nothing was saved'}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # the reader of our output went away (``| head``): nothing more can be said to it
+        _silence_stdout()
+        return EXIT_PIPE
+    except OSError as error:
+        # a write to stdout fails without a file name (a file of ours would carry one)
+        if error.filename is None and error.errno in _OUTPUT_ERRORS:
+            _silence_stdout()
+            print(f"error: cannot write the output: {error.strerror}", file=sys.stderr)
+            return EXIT_OUTPUT
+        raise
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so the interpreter's own final flush cannot fail."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
 
 
 if __name__ == "__main__":

@@ -25,7 +25,9 @@ __all__ = [
     "Config",
     "Schema",
     "Setting",
+    "allows",
     "flatten",
+    "setting",
     "scenario_names",
     "scenario_path",
 ]
@@ -54,6 +56,8 @@ class Setting:
         doc: one line saying what the setting does.
         check: optional ``check(key, value) -> value`` raising :class:`InvalidParameter`.
         choices: allowed values for a ``str`` setting.
+        allowed: what is allowed, in words (for listings; ``""``: worked out from the kind,
+            the choices and the check).
     """
 
     key: str
@@ -63,6 +67,24 @@ class Setting:
     doc: str = ""
     check: Callable[[str, Any], Any] | None = None
     choices: tuple[str, ...] = ()
+    allowed: str = ""
+
+    def describe_allowed(self) -> str:
+        """Return what the setting allows, in words (e.g. ``"> 0"``, ``"one of 'a', 'b'"``)."""
+        if self.allowed:
+            return self.allowed
+        if self.choices:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        text = getattr(self.check, "allowed", "")
+        if text:
+            return text
+        return {
+            "float": "any number",
+            "int": "any integer",
+            "str": "text",
+            "bool": "true or false",
+            "floats": "a list of numbers",
+        }[self.kind]
 
     def convert(self, value: Any, origin: str) -> Any:
         """Return ``value`` checked and converted for this setting, or raise ConfigError."""
@@ -113,6 +135,35 @@ class Setting:
         return f" [{self.unit}]" if self.unit else ""
 
 
+def setting(
+    key: str,
+    default: Any,
+    unit: str = "",
+    doc: str = "",
+    check: Callable[[str, Any, str], Any] | None = None,
+    kind: str = "float",
+    choices: Iterable[str] = (),
+) -> Setting:
+    """Declare one :class:`Setting`; ``check(key, value, unit)`` is given the setting's unit.
+
+    What the check allows, in words, is taken from its ``allowed`` attribute (see
+    :func:`allows`).
+    """
+    bound = None if check is None else (lambda k, v: check(k, v, unit))
+    allowed = getattr(check, "allowed", "") if check is not None else ""
+    return Setting(key, default, kind, unit, doc, bound, tuple(choices), allowed)
+
+
+def allows(text: str) -> Callable[[Callable], Callable]:
+    """Mark a check function with what it allows, in words (``@allows("> 0")``)."""
+
+    def mark(check: Callable) -> Callable:
+        check.allowed = text  # type: ignore[attr-defined]
+        return check
+
+    return mark
+
+
 class Config(Mapping[str, Any]):
     """Checked settings, a read-only mapping from dotted key to value."""
 
@@ -147,14 +198,39 @@ class Config(Mapping[str, Any]):
 
 
 class Schema:
-    """The allowed keys of one kind of scenario."""
+    """The allowed keys of one kind of scenario.
 
-    def __init__(self, settings: Iterable[Setting]) -> None:
-        self.settings: dict[str, Setting] = {}
+    Args:
+        settings: the settings every scenario of this kind has.
+        providers: callables returning more settings, asked again whenever a registry
+            changes (the settings of the registered controllers, surfaces and plants).
+    """
+
+    def __init__(
+        self, settings: Iterable[Setting], providers: Iterable[Callable[[], Iterable[Setting]]] = ()
+    ) -> None:
+        self._static: dict[str, Setting] = {}
         for setting in settings:
-            if setting.key in self.settings:
+            if setting.key in self._static:
                 raise ValueError(f"duplicate setting {setting.key!r}")
-            self.settings[setting.key] = setting
+            self._static[setting.key] = setting
+        self._providers = tuple(providers)
+        self._merged: tuple[int, dict[str, Setting]] | None = None
+
+    @property
+    def settings(self) -> dict[str, Setting]:
+        """Every allowed key, by name: the schema's own, then the providers'."""
+        if not self._providers:
+            return self._static
+        from .registry import version
+
+        if self._merged is None or self._merged[0] != version():
+            merged = dict(self._static)
+            for provider in self._providers:
+                for setting in provider():
+                    merged.setdefault(setting.key, setting)
+            self._merged = (version(), merged)
+        return self._merged[1]
 
     def defaults(self) -> Config:
         """Return every setting at its default."""
@@ -252,6 +328,10 @@ def _read_toml(path: Path) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ConfigError(f"scenario file {name} is not valid TOML: {error}") from None
+    except RecursionError:
+        raise ConfigError(
+            f"scenario file {name} nests its tables too deeply: expected a TOML scenario"
+        ) from None
 
 
 def flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -288,7 +368,11 @@ def scenario_path(name: str, arm: bool = False) -> Path:
             with a message that names the command they belong to.
     """
     candidate = Path(name)
-    if candidate.suffix == ".toml" or candidate.exists() or "/" in name:
+    try:
+        exists = candidate.exists()
+    except OSError as error:  # a name longer than the file system takes, say
+        raise ConfigError(f"scenario {name[:60]!r}... cannot be a file: {error.strerror}") from None
+    if candidate.suffix == ".toml" or exists or "/" in name:
         return candidate
     if arm and name == PAPER_SETTINGS:
         raise ConfigError(

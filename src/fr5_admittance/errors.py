@@ -21,6 +21,23 @@ class Fr5AdmittanceError(Exception):
     """Base class of every error this package raises on purpose."""
 
 
+#: Longest value repr in a message; longer ones (arrays) are summarised.
+_REPR_LIMIT = 80
+
+
+def _short(value: object) -> str:
+    """``repr(value)``, or for a long one (an array, a list) its type and shape."""
+    text = repr(value)
+    if len(text) <= _REPR_LIMIT and "\n" not in text:
+        return text
+    shape = getattr(value, "shape", None)
+    if shape is None and hasattr(value, "__len__"):
+        shape = (len(value),)  # type: ignore[arg-type]
+    return (
+        f"<{type(value).__name__} of shape {tuple(shape)}>" if shape else text[:_REPR_LIMIT] + "..."
+    )
+
+
 class InvalidParameter(Fr5AdmittanceError, ValueError):
     """A constructor or function argument is outside what is allowed.
 
@@ -36,7 +53,7 @@ class InvalidParameter(Fr5AdmittanceError, ValueError):
         self.value = value
         self.allowed = allowed
         self.hint = hint
-        message = f"{name} = {value!r} is not allowed: expected {allowed}"
+        message = f"{name} = {_short(value)} is not allowed: expected {allowed}"
         if hint:
             message += f" ({hint})"
         super().__init__(message)

@@ -14,14 +14,10 @@ from pathlib import Path
 from typing import Any
 
 from .config import Config, scenario_path
-from .errors import ConfigError
 from .sim.arm_settings import POLISH_SCHEMA
 from .status import describe
 
-__all__ = ["PLANTS", "SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
-
-#: The plants a run can drive.
-PLANTS = ("kinematic",)
+__all__ = ["SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
 #: Every key of a run's summary (``polish --json``), in order; a key a run did not get to is
 #: null.
 SUMMARY_KEYS = (
@@ -69,6 +65,7 @@ def load_scenario(
     scenario: str,
     controller: str | None = None,
     overrides: Mapping[str, Any] | tuple[str, ...] | list[str] | None = None,
+    plant: str | None = None,
 ) -> Config:
     """Return the checked settings of a whole-arm scenario with its overrides.
 
@@ -76,14 +73,16 @@ def load_scenario(
         scenario: a shipped arm scenario's name or a TOML file.
         controller: ``controller.kind`` to use.
         overrides: ``{key: value}`` or ``["key=value", ...]`` settings, as ``--set`` takes.
+        plant: ``plant.kind`` to use.
     """
-    sets = (
-        list(overrides or ())
-        if not isinstance(overrides, Mapping)
-        else [f"{key}={_toml_value(value)}" for key, value in overrides.items()]
-    )
+    if isinstance(overrides, Mapping):
+        sets = [f"{key}={_toml_value(value)}" for key, value in overrides.items()]
+    else:
+        sets = list(overrides or ())
     if controller is not None:
         sets.append(f"controller.kind={_toml_value(controller)}")
+    if plant is not None:
+        sets.append(f"plant.kind={_toml_value(plant)}")
     return POLISH_SCHEMA.load(scenario_path(scenario, arm=True), sets)
 
 
@@ -98,7 +97,7 @@ def summary_of(loop: Any, name: str, config: Config, elapsed: float) -> dict[str
     summary.update(
         scenario=name,
         robot=config["robot.name"],
-        plant=PLANTS[0],
+        plant=config["plant.kind"],
         controller=config["controller.kind"],
         status=status,
         status_message=describe(status),
@@ -129,16 +128,15 @@ def run_scenario(
     Args:
         scenario: a shipped arm scenario's name or a TOML file.
         controller: ``controller.kind`` to use (the scenario's by default).
-        plant: the plant to drive (:data:`PLANTS`; ``"kinematic"`` by default).
+        plant: ``plant.kind``, the plant to drive (the scenario's, ``"kinematic"``, by
+            default).
         overrides: ``{key: value}`` settings, as ``--set key=value`` takes them.
         allow_unstable: run settings the stability check rejects.
 
     Raises:
         Fr5AdmittanceError: bad input, found before the run (one clear message).
     """
-    if plant not in (None, *PLANTS):
-        raise ConfigError(f"plant {plant!r} is not known: expected one of {', '.join(PLANTS)}")
-    config = load_scenario(scenario, controller, overrides)
+    config = load_scenario(scenario, controller, overrides, plant)
     from .sim.scenario import build
 
     loop = build(config, allow_unstable)

@@ -20,9 +20,16 @@ from typing import Any
 
 import numpy as np
 
+from ..planning.phases import Phase
 from .metrics import RISE_HIGH, RISE_LOW, SETTLING_BAND
 
-__all__ = ["IK_TIME_BINS", "RunMetrics"]
+__all__ = ["DEFAULT_STEADY_WINDOW", "FORCE_METRIC_PHASES", "IK_TIME_BINS", "RunMetrics"]
+
+#: Phases whose force counts in the force metrics: from the first touch to the end of the
+#: last pass, i.e. pressing with the set force (the initial overshoot included).
+FORCE_METRIC_PHASES = (Phase.CONTACT, Phase.LEAD_IN, Phase.POLISH, Phase.STEPOVER)
+#: Final window [s] of the pressing phases for the steady-state band and RMS, by default.
+DEFAULT_STEADY_WINDOW = 5.0
 
 #: Bin edges [us] of the IK-time histogram: 0.5 % wide from 0.1 us to 100 s, so a run of any
 #: length reports its median and p99 to within 0.5 % in bounded memory.

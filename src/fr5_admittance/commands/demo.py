@@ -20,24 +20,18 @@ from typing import Any
 
 from .._output import check_folder
 from ..config import scenario_path
+from ..paper.settings import load_settings
 from ..sim.arm_settings import POLISH_SCHEMA
-from ..sim.paper1d import SURFACES
 from ..status import describe, exit_code
-from .paper import PAPER_BANDS, Reproduction, load_settings, reproduce
-from .paper import to_json as paper_to_json
-from .paper import write_figures as write_paper_figures
 from .polish import run_polish
 
 __all__ = [
-    "BAND_TOLERANCE",
     "DEFAULT_OUT",
     "POLISH_CONTROLLER",
     "POLISH_SCENARIO",
     "QUICK_PAPER",
     "QUICK_POLISH",
-    "REACH_TOLERANCE",
     "format_summary",
-    "paper_claims",
     "register",
     "run_demo",
 ]
@@ -56,64 +50,6 @@ QUICK_POLISH = (
     "sim.dt=0.002",
     "sim.steady_window=0.5",
 )
-#: A Fig. 5 reach time meets the paper's 2*sqrt(step/r0) within this fraction.
-REACH_TOLERANCE = 0.10
-#: "No overshoot" (Fig. 5): at most this fraction of the step.
-OVERSHOOT_TOLERANCE = 1e-3
-#: An AC steady band meets the paper's value within this fraction (the paper reads its
-#: bands off plots, to one or two digits); a TD+AAC band meets it if it is no wider.
-BAND_TOLERANCE = 0.10
-
-
-def paper_claims(rep: Reproduction) -> list[dict[str, Any]]:
-    """Check the paper's Section III/V.A claims against a reproduction.
-
-    Returns:
-        One ``{"claim", "paper", "ours", "met"}`` dict per claim.
-    """
-    claims: list[dict[str, Any]] = []
-
-    def claim(text: str, paper: str, ours: str, met: bool) -> None:
-        claims.append({"claim": text, "paper": paper, "ours": ours, "met": bool(met)})
-
-    for curve in rep.td:
-        reach = curve.metrics.reach_time
-        ok = (
-            reach is not None
-            and abs(reach - curve.expected_reach_time)
-            <= REACH_TOLERANCE * curve.expected_reach_time
-            and curve.metrics.overshoot <= OVERSHOOT_TOLERANCE
-        )
-        ours = "never" if reach is None else f"{reach:.2f} s"
-        claim(
-            f"Fig. 5: TD r0 = {curve.r0:g} reaches the step without overshoot",
-            f"{curve.expected_reach_time:.2f} s",
-            f"{ours}, overshoot {100 * curve.metrics.overshoot:.3f} %",
-            ok,
-        )
-    for surface in SURFACES:
-        runs = {k: rep.run(surface, k).metrics for k in ("AC", "AAC", "TD+AAC")}
-        if any(m is None for m in runs.values()):
-            claim(f"{surface}: peaks AAC > AC, TD+AAC < AAC", "yes", "diverged", False)
-            continue
-        ac, aac, td = (runs[k].peak for k in ("AC", "AAC", "TD+AAC"))
-        claim(
-            f"{surface}: peak AAC above AC, TD+AAC below AAC",
-            "yes",
-            f"{ac:.2f} / {aac:.2f} / {td:.2f} N",
-            aac > ac and td < aac,
-        )
-    for surface in ("slope", "sine"):
-        for kind in ("AC", "TD+AAC"):
-            paper = PAPER_BANDS[(surface, kind)]
-            metrics = rep.run(surface, kind).metrics
-            if metrics is None:
-                claim(f"{surface}: {kind} steady band", f"±{paper:g} N", "diverged", False)
-                continue
-            band = metrics.steady_state_band
-            met = band <= paper if kind == "TD+AAC" else abs(band - paper) <= BAND_TOLERANCE * paper
-            claim(f"{surface}: {kind} steady band", f"±{paper:g} N", f"±{band:.3f} N", met)
-    return claims
 
 
 def _finite(value: Any) -> Any:
@@ -149,14 +85,17 @@ def run_demo(
 
 def _run(out: Path, quick: bool, say, started: float, files: dict[str, str]) -> dict[str, Any]:
     """The demo's two parts; ``files`` collects every file written, as it is written."""
+    from ..paper.report import paper_claims, to_json, write_figures
+    from ..paper.runs import reproduce
+
     say("demo 1/2: the paper's simulation (Fig. 5, Figs. 7-9)")
     settings = load_settings(overrides=QUICK_PAPER if quick else ())
     rep = reproduce(settings, progress=say)
     paper_dir = out / "paper"
-    for name, path in write_paper_figures(rep, paper_dir).items():
+    for name, path in write_figures(rep, paper_dir).items():
         files[f"paper_{name}"] = str(path)
     paper_json = paper_dir / "paper.json"
-    paper_json.write_text(json.dumps(paper_to_json(rep), indent=2, allow_nan=False) + "\n")
+    paper_json.write_text(json.dumps(to_json(rep), indent=2, allow_nan=False) + "\n")
     files["paper_json"] = str(paper_json)
     claims = paper_claims(rep)
     paper_s = time.perf_counter() - started

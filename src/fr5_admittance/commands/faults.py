@@ -12,8 +12,9 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..control import CONTROLLER_KINDS
+from ..control.registry import controller_kinds
 from ..errors import ConfigError
+from ..plants.registry import PLANTS
 
 __all__ = ["register"]
 
@@ -28,9 +29,18 @@ def _main(args: argparse.Namespace) -> int:
             f"--fault {unknown[0]!r} is not a fault of the matrix: expected one of "
             + ", ".join(names)
         )
+    kinds = controller_kinds()
+    for kind in args.controller or ():
+        if kind not in kinds:
+            raise ConfigError(
+                f"--controller {kind!r} is not a registered controller: expected one of "
+                + ", ".join(kinds)
+            )
+    if args.plant is not None:
+        PLANTS.get(args.plant)  # refuses an unknown plant by name
     controllers = tuple(args.controller) if args.controller else MATRIX_CONTROLLERS
     faults = [f for f in FAULTS if not args.fault or f.name in args.fault]
-    results = run_matrix(controllers, faults)
+    results = run_matrix(controllers, faults, plant=args.plant)
     if args.json:
         print(json.dumps({"faults": [r.as_dict() for r in results]}))
     else:
@@ -55,7 +65,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     parser.add_argument(
-        "--controller", action="append", choices=CONTROLLER_KINDS, help="controller(s) to test"
+        "--controller",
+        action="append",
+        metavar="KIND",
+        help="controller(s) to test (default: AC, AAC, TD+AAC): " + ", ".join(controller_kinds()),
+    )
+    parser.add_argument(
+        "--plant", metavar="KIND", help="the plant to run on: " + ", ".join(PLANTS.names())
     )
     parser.add_argument(
         "--fault",

@@ -34,9 +34,10 @@ from typing import Any
 from .._output import DeferredInterrupt, check_folder, safe_name
 from .._progress import ProgressBar
 from ..config import scenario_names
-from ..control import CONTROLLER_KINDS
+from ..control.registry import controller_kinds
 from ..errors import Fr5AdmittanceError
-from ..runs import PLANTS, SUMMARY_KEYS, load_scenario, summary_of
+from ..plants.registry import PLANTS
+from ..runs import SUMMARY_KEYS, load_scenario, summary_of
 from ..sim.log import atomic_write
 from ..sim.setup import validate
 from ..status import ABORT_STATUSES, EXIT_CODES, exit_code
@@ -51,9 +52,9 @@ PLANT = "kinematic"
 PLOT_ROWS = 200_000
 
 
-def run_folder(out: Path, scenario: str, robot: str, controller: str) -> Path:
+def run_folder(out: Path, scenario: str, robot: str, plant: str, controller: str) -> Path:
     """Return the folder of one run: ``out/SCENARIO-ROBOT-PLANT-CONTROLLER``."""
-    parts = (Path(scenario).stem, Path(robot).stem, PLANTS[0], controller)
+    parts = (Path(scenario).stem, Path(robot).stem, plant, controller)
     return Path(out) / "-".join(safe_name(p) for p in parts)
 
 
@@ -67,6 +68,7 @@ def run_polish(
     viz: str | None = None,
     force: bool = False,
     warn: Callable[[str], None] | None = None,
+    plant: str | None = None,
 ) -> dict[str, Any]:
     """Run one scenario; write its files (see the module doc); return the JSON summary.
 
@@ -80,6 +82,7 @@ def run_polish(
         viz: ``"live"`` (meshcat while running) or ``"html"`` (a replay file).
         force: run a run far larger than usual (see ``sim.resources``).
         warn: called with each warning about the settings (default: stderr).
+        plant: ``plant.kind`` to drive (the scenario's by default).
 
     The summary's ``status`` says how the run ended. On Ctrl-C ``KeyboardInterrupt`` is
     raised with a message saying what was saved and where (nothing, during set-up).
@@ -90,10 +93,12 @@ def run_polish(
     """
     warn = warn or (lambda line: print(f"warning: {line}", file=sys.stderr))
     try:
-        config = load_scenario(scenario, controller, tuple(overrides))
+        config = load_scenario(scenario, controller, tuple(overrides), plant)
         name = Path(scenario).stem
         kind = config["controller.kind"]
-        folder = run_folder(out or DEFAULT_OUT, name, config["robot.name"], kind)
+        folder = run_folder(
+            out or DEFAULT_OUT, name, config["robot.name"], config["plant.kind"], kind
+        )
         check_folder(folder, "--out")
         checked = validate(config, allow_unstable, force, folder)  # before the heavy imports
         from ..sim.scenario import build
@@ -125,7 +130,7 @@ def run_polish(
     loop.log.meta.update(
         scenario=name,
         robot=config["robot.name"],
-        plant=PLANTS[0],
+        plant=config["plant.kind"],
         controller=kind,
         settings=config.as_nested(),
     )
@@ -243,6 +248,7 @@ def _main(args: argparse.Namespace) -> int:
             allow_unstable=args.allow_unstable,
             viz=args.viz,
             force=args.force,
+            plant=args.plant,
         )
     except KeyboardInterrupt as interrupt:
         print(f"error: {interrupt}", file=sys.stderr)
@@ -273,7 +279,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         required=True,
         help="a shipped scenario (" + ", ".join(scenario_names(arm=True)) + ") or a .toml file",
     )
-    parser.add_argument("--controller", choices=CONTROLLER_KINDS, help="override the controller")
+    parser.add_argument(
+        "--controller",
+        metavar="KIND",
+        help="override the controller: " + ", ".join(controller_kinds()),
+    )
+    parser.add_argument(
+        "--plant", metavar="KIND", help="override the plant: " + ", ".join(PLANTS.names())
+    )
     parser.add_argument(
         "--out",
         help=f"folder the run's folder SCENARIO-ROBOT-PLANT-CONTROLLER goes in "

@@ -12,10 +12,14 @@ so ``b*phi = sigma * sum of past (F_d - F)``, an integral gain ``K_I = sigma/dt`
 from __future__ import annotations
 
 from .._checks import finite, positive
+from ..config import setting
 from ..errors import InvalidParameter
-from .admittance import AdmittanceController
+from ..settings import non_negative_check, positive_check
+from .admittance import ADMITTANCE_SETTINGS, AdmittanceController
+from .registry import register_controller
+from .stability import admittance_stability
 
-__all__ = ["AdaptiveAdmittanceController"]
+__all__ = ["ADAPTATION_SETTINGS", "AdaptiveAdmittanceController"]
 
 
 class AdaptiveAdmittanceController(AdmittanceController):
@@ -122,3 +126,43 @@ class AdaptiveAdmittanceController(AdmittanceController):
         if blocked * -self._error_prev > 0.0:
             self._hold_integral = True
         super().realised(e_realised)
+
+
+#: The adaptation's settings (defaults: the paper's Section V.A).
+ADAPTATION_SETTINGS = (
+    setting(
+        "controller.sigma",
+        0.002,
+        "",
+        "AAC adaptation rate per tick (paper V.A)",
+        positive_check,
+    ),
+    setting(
+        "controller.ki",
+        0.0,
+        "1/s",
+        "AAC integral gain sigma/dt; 0 = use sigma",
+        non_negative_check,
+    ),
+)
+
+
+def _adaptive(settings, dt: float) -> AdaptiveAdmittanceController:
+    ki = settings["controller.ki"] or None
+    return AdaptiveAdmittanceController(
+        settings["controller.m"],
+        settings["controller.b"],
+        dt,
+        sigma=None if ki else settings["controller.sigma"],
+        ki=ki,
+        k=settings["controller.k"],
+    )
+
+
+register_controller(
+    "AAC",
+    _adaptive,
+    ADMITTANCE_SETTINGS + ADAPTATION_SETTINGS,
+    admittance_stability(adaptive=True),
+    "adaptive admittance control: AC plus the integral b*phi (paper eqs. 12-13)",
+)

@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 from .._checks import finite, non_negative, positive
+from ..config import setting
+from ..settings import non_negative_check, positive_check
+from .registry import register_controller
+from .stability import admittance_stability
 
-__all__ = ["AdmittanceController"]
+__all__ = ["ADMITTANCE_SETTINGS", "AdmittanceController"]
 
 
 class AdmittanceController:
@@ -70,6 +74,9 @@ class AdmittanceController:
             self.e_dot = 0.0
         self.e = e_realised
 
+    def restart(self, f_measured: float) -> None:
+        """Touch-down: nothing to restart (the admittance acts on the force as it is)."""
+
     def _blocked_direction(self, e_realised: float) -> float:
         """Return +1 if outward motion was blocked, -1 if inward, 0 if nothing was."""
         shortfall = self.e - e_realised
@@ -81,3 +88,26 @@ class AdmittanceController:
         self.e_dot += self.dt * e_dd
         self.e += self.dt * self.e_dot
         return self.e
+
+
+#: The admittance's settings (defaults: the paper's Section V.A).
+ADMITTANCE_SETTINGS = (
+    setting("controller.m", 1.0, "kg", "virtual mass (paper V.A)", positive_check),
+    setting("controller.b", 125.0, "N s/m", "virtual damping (paper V.A)", positive_check),
+    setting("controller.k", 0.0, "N/m", "virtual stiffness (paper V.A: 0)", non_negative_check),
+)
+
+
+def _admittance(settings, dt: float) -> AdmittanceController:
+    return AdmittanceController(
+        settings["controller.m"], settings["controller.b"], dt, settings["controller.k"]
+    )
+
+
+register_controller(
+    "AC",
+    _admittance,
+    ADMITTANCE_SETTINGS,
+    admittance_stability(adaptive=False),
+    "admittance control, m e'' + b e' + k e = F - F_d (paper eq. 8)",
+)

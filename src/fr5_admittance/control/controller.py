@@ -40,3 +40,10 @@ class ForceController(Protocol):
 
     def realised(self, e_realised: float) -> None:
         """Anti-windup hook: tell the controller the correction the robot actually realised [m]."""
+
+    def restart(self, f_measured: float) -> None:
+        """Touch-down hook: contact was just made, with ``f_measured`` [N] felt.
+
+        A setpoint shaper restarts from the force felt, so the contact builds up along a ramp
+        instead of a step; a plain controller has nothing to restart.
+        """

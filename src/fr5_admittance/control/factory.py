@@ -1,18 +1,16 @@
-"""Build a controller by name: ``"AC"``, ``"AAC"``, ``"TD+AAC"`` or ``"TD+AC"``."""
+"""Build the paper's controllers from explicit arguments: AC, AAC, TD+AC, TD+AAC."""
 
 from __future__ import annotations
 
 from .._checks import one_of
 from ..errors import InvalidParameter
-from .adaptive import AdaptiveAdmittanceController
-from .admittance import AdmittanceController
+from . import adaptive, admittance, shaped  # noqa: F401  (they register AC, AAC and the TD)
 from .controller import ForceController
-from .shaped import SetpointShapedController
-from .td import TrackingDifferentiator
+from .registry import TD_PREFIX, build_controller
 
 __all__ = ["CONTROLLER_KINDS", "make_controller"]
 
-#: Names accepted by :func:`make_controller`.
+#: The paper's controllers, the kinds :func:`make_controller` builds.
 CONTROLLER_KINDS = ("AC", "AAC", "TD+AAC", "TD+AC")
 
 
@@ -29,10 +27,11 @@ def make_controller(
     h0: float | None = None,
     r0_unit: str = "N/s^2",
 ) -> ForceController:
-    """Return a fresh controller of the given kind.
+    """Return a fresh AC, AAC, TD+AC or TD+AAC from explicit arguments.
 
     Settings a kind does not use are ignored (``sigma``/``ki`` for AC, ``r0``/``h0`` without a
-    TD), so one settings set can build every kind for a comparison.
+    TD), so one settings set can build every kind for a comparison. (Any registered kind is
+    built from scenario settings by :func:`~.registry.build_controller`.)
 
     Args:
         kind: one of :data:`CONTROLLER_KINDS`.
@@ -51,27 +50,20 @@ def make_controller(
             setting (``controller.sigma``, ``td.r0``, ``sim.dt``, ...).
     """
     one_of("controller.kind", kind, CONTROLLER_KINDS)
-    try:
-        return _build(kind, m, b, dt, k, sigma, ki, r0, h0, r0_unit)
-    except InvalidParameter as error:
-        # name the scenario setting, not the constructor's argument
-        prefix = "td." if error.name in ("r0", "h0") else "controller."
-        name = "sim.dt" if error.name == "dt" else prefix + error.name
-        if "." in error.name:
-            raise
-        raise InvalidParameter(name, error.value, error.allowed, error.hint) from None
-
-
-def _build(kind, m, b, dt, k, sigma, ki, r0, h0, r0_unit) -> ForceController:
-    inner_kind = kind.removeprefix("TD+")
-    inner: ForceController
-    if inner_kind == "AAC":
-        inner = AdaptiveAdmittanceController(m, b, dt, sigma=sigma, ki=ki, k=k)
-    else:
-        inner = AdmittanceController(m, b, dt, k=k)
-    if inner_kind == kind:
-        return inner
-    if r0 is None:
-        raise InvalidParameter("r0", r0, f"a TD speed factor > 0 [{r0_unit}] for {kind!r}")
-    shaper = TrackingDifferentiator(r0, dt, h0=h0, r0_unit=r0_unit)
-    return SetpointShapedController(shaper, inner)
+    if kind.startswith(TD_PREFIX) and r0 is None:
+        raise InvalidParameter("td.r0", r0, f"a TD speed factor > 0 [{r0_unit}] for {kind!r}")
+    if kind.endswith("AAC") and (sigma is None) == (ki is None):
+        raise InvalidParameter(
+            "controller.sigma", sigma, "exactly one of sigma [-] or ki [1/s]", f"got ki = {ki!r}"
+        )
+    settings = {
+        "controller.m": m,
+        "controller.b": b,
+        "controller.k": k,
+        "controller.sigma": sigma,
+        "controller.ki": ki or 0.0,
+        "td.r0": r0,
+        "td.h0": h0 or 0.0,
+        "td.r0_unit": r0_unit,
+    }
+    return build_controller(kind, settings, dt)

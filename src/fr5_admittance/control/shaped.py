@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from ..config import setting
 from ..errors import InvalidParameter
+from ..settings import non_negative_check, positive_check
 from .controller import ForceController
-from .td import TrackingDifferentiator
+from .registry import register_shaper
+from .td import R0_UNITS, TrackingDifferentiator
 
-__all__ = ["SetpointShapedController"]
+__all__ = ["TD_SETTINGS", "SetpointShapedController"]
 
 #: Largest relative mismatch of the TD and controller periods treated as equal (float noise).
 _DT_MATCH_RTOL = 1e-9
@@ -67,3 +70,32 @@ class SetpointShapedController:
     def realised(self, e_realised: float) -> None:
         """Forward the realised correction [m] to the inner controller's anti-windup."""
         self.controller.realised(e_realised)
+
+    def restart(self, f_measured: float) -> None:
+        """Touch-down: the TD shapes the setpoint from the force felt, ``f_measured`` [N]."""
+        self.shaper.reset(value=f_measured)
+        self.controller.restart(f_measured)
+
+
+#: The tracking differentiator's settings (``TD+`` controllers).
+TD_SETTINGS = (
+    setting("td.r0", 500.0, "", "TD speed factor, in td.r0_unit", positive_check),
+    setting("td.r0_unit", "N/s^2", "", "unit of td.r0", kind="str", choices=R0_UNITS),
+    setting(
+        "td.h0",
+        0.0,
+        "s",
+        "TD filter factor; 0 = the control period",
+        non_negative_check,
+    ),
+)
+
+
+def _shaped(settings, dt: float, controller: ForceController) -> SetpointShapedController:
+    shaper = TrackingDifferentiator(
+        settings["td.r0"], dt, h0=settings["td.h0"] or None, r0_unit=settings["td.r0_unit"]
+    )
+    return SetpointShapedController(shaper, controller)
+
+
+register_shaper(_shaped, TD_SETTINGS)

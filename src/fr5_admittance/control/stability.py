@@ -13,6 +13,7 @@ Three answers, from rough to exact:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -23,13 +24,17 @@ from ..errors import InvalidParameter, UnstableSettings
 
 __all__ = [
     "DEFAULT_STIFFNESS_SAMPLES",
+    "SETTING_PARAMETERS",
+    "admittance_stability",
     "StabilityReport",
     "check_stability",
     "discrete_loop_matrices",
     "discrete_spectral_radius",
+    "explain_instability",
     "max_stable_sigma",
     "paper_sigma_bound",
     "routh_ki_bound",
+    "stable_bound",
 ]
 
 #: Stiffness values sampled (ends included) when scanning a range [k_e_min, k_e_max].
@@ -462,3 +467,57 @@ def explain_instability(
     if not found:
         return f"{head}: no single setting of {', '.join(keys[n] for n in names)} makes it stable"
     return f"{head}: " + "; or ".join(found) + " (the other settings as they are)"
+
+
+#: Which stability parameter a setting feeds (to name first the ones a user changed).
+SETTING_PARAMETERS = {
+    "controller.m": "m",
+    "controller.b": "b",
+    "env.stiffness": "k_e",
+    "env.stiffness_amplitude": "k_e",
+    "env.hard_spot_factor": "k_e",
+    "controller.sigma": "sigma",
+    "controller.ki": "sigma",
+}
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_check(
+    m: float, b: float, dt: float, sigma: float, k_e_min: float, k_e_max: float, k: float
+) -> StabilityReport:
+    """:func:`check_stability`, memoised: AAC and TD+AAC share a loop, a check takes ~0.1 s."""
+    return check_stability(m, b, dt, sigma, k_e_min, k_e_max, k)
+
+
+def admittance_stability(adaptive: bool):
+    """Return the stability check of the admittance loop, with adaptation if ``adaptive``.
+
+    The check (see :data:`~fr5_admittance.control.registry.StabilityCheck`) takes the
+    settings ``controller.m``, ``controller.b``, ``controller.k`` and, when adaptive,
+    ``controller.ki`` (if > 0) or ``controller.sigma``; it raises :class:`UnstableSettings`
+    with :func:`explain_instability`'s message.
+    """
+
+    def check(settings, dt, stiffness, changed=(), dt_key="sim.dt") -> None:
+        ki = settings["controller.ki"] if adaptive and settings["controller.ki"] else None
+        sigma = (ki * dt if ki else settings["controller.sigma"]) if adaptive else 0.0
+        m, b, k = settings["controller.m"], settings["controller.b"], settings["controller.k"]
+        k_e_min, k_e_max = stiffness
+        if _cached_check(m, b, dt, sigma, k_e_min, k_e_max, k).stable:
+            return
+        names = {**SETTING_PARAMETERS, dt_key: "dt"}
+        suspects = tuple(dict.fromkeys(names[key] for key in changed if key in names))
+        keys = {
+            "m": "controller.m",
+            "b": "controller.b",
+            "dt": dt_key,
+            "k_e": "env.stiffness",
+            "sigma": "controller.ki" if ki else "controller.sigma",
+        }
+        raise UnstableSettings(
+            explain_instability(
+                m, b, dt, sigma, k_e_min, k_e_max, k, keys=keys, suspects=suspects, ki=ki
+            )
+        )
+
+    return check

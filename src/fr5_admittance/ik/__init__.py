@@ -1,15 +1,16 @@
 """QP differential IK on Pinocchio: tasks (``Objective(H, c)``), limits (boxes, ``l <= G v <= h``).
 
 The decision variable is the joint velocity ``v`` [rad/s] over one control period ``dt``:
-:func:`build_ik` assembles the QP (inspectable), :func:`solve_ik` solves it through qpsolvers
-by backend name, and :class:`DiffIK` is the persistent fast path for control loops.
+:class:`DiffIK` assembles and solves it every period with a persistent backend (the control
+loops' path); :func:`build_ik` is the QP it solves, for inspection, and :func:`solve_ik` one
+step of it, once.
 """
 
 from .limits import AccelerationLimit, CartesianSpeedLimit, ConfigurationLimit, Limit, VelocityLimit
-from .problem import UNBOUNDED_VELOCITY, build_ik, velocity_bounds
+from .problem import UNBOUNDED_VELOCITY, velocity_bounds
 from .settings import DEFAULT_SOLVER, VIOLATION_TOLERANCE
 from .solve_ik import solve_ik
-from .solver import DiffIK, IKResult
+from .solver import DiffIK, IKResult, build_ik
 from .tasks import DampingTask, FrameTask, PostureTask, TargetNotSet, Task
 from .types import Bounds, Constraint, Objective
 

@@ -32,10 +32,33 @@ __all__ = [
     "QpsolversBackend",
     "available",
     "make_backend",
+    "osqp_raw_api_supported",
 ]
 
 #: Methods of OSQP's extension solver object that the fast path calls.
 _OSQP_RAW_API = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
+#: OSQP versions whose extension object the fast path was written against and tested on
+#: ([first, last) as (major, minor)); any other version takes the public ``update``/``solve``.
+_OSQP_RAW_VERSIONS = ((1, 0), (2, 0))
+
+
+def _version_tuple(text: str) -> tuple[int, ...]:
+    """``"1.0.4"`` -> ``(1, 0, 4)``; stops at the first part that is not a number."""
+    parts = []
+    for part in text.split("."):
+        digits = "".join(ch for ch in part if ch.isdigit())
+        if not digits or digits != part:
+            if digits and part.startswith(digits):
+                parts.append(int(digits))
+            break
+        parts.append(int(digits))
+    return tuple(parts)
+
+
+def osqp_raw_api_supported(version: str) -> bool:
+    """True if the OSQP ``version`` is one the fast path through its extension object knows."""
+    first, last = _OSQP_RAW_VERSIONS
+    return first <= _version_tuple(version)[:2] < last
 
 
 class BackendResult(NamedTuple):
@@ -91,6 +114,7 @@ class OsqpBackend(Backend):
         import osqp
 
         self._osqp_module = osqp
+        self._osqp_version = getattr(osqp, "__version__", "0")
         self.settings.setdefault("warm_starting", True)
         self.settings.pop("raise_error", None)  # a solve() argument, not a setup() one
         rows, cols = np.triu_indices(nv)
@@ -120,11 +144,14 @@ class OsqpBackend(Backend):
         solver = self._osqp_module.OSQP()
         solver.setup(P, c, A, lower, upper, **self.settings)
         self._solver = solver
-        # The Python wrapper's update() and solve() cost ~35 us per call in bookkeeping
-        # (bounds re-clipping, derivative caches, an info namespace); the extension object it
-        # wraps takes the same data directly. Use it when it is there (osqp >= 1.0).
+        # Fast path, fenced: the Python wrapper's update() and solve() cost ~35 us per call in
+        # bookkeeping (bounds re-clipping, derivative caches, an info namespace); the
+        # extension object it wraps takes the same data directly. It is private, so it is
+        # used only on the OSQP versions it was written for, and only if it has every method
+        # called; anything else takes the public path below.
         raw = getattr(solver, "_solver", None)
-        self._raw = raw if all(hasattr(raw, k) for k in _OSQP_RAW_API) else None
+        known = osqp_raw_api_supported(self._osqp_version)
+        self._raw = raw if known and all(hasattr(raw, k) for k in _OSQP_RAW_API) else None
 
     def solve(self, H, c, G, lower, upper) -> BackendResult:
         """Update the persistent OSQP problem and solve it, warm-started."""

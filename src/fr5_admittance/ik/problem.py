@@ -1,34 +1,29 @@
-"""Assemble the IK quadratic program from tasks and limits: the one place the QP is built.
+"""The pieces of the IK quadratic program, which :class:`~.solver.DiffIK` assembles.
 
     minimise    1/2 v^T H v + c^T v          (sum of the tasks' objectives)
     subject to  lower <= v <= upper          (intersection of the limits' boxes)
-                G v <= h                     (stacked general rows, if any)
+                lower_G <= G v <= h          (stacked general rows, if any)
 
-over the joint velocity ``v`` [rad/s] held for one control period ``dt`` [s].
+over the joint velocity ``v`` [rad/s] held for one control period ``dt`` [s]: how boxes are
+intersected, two-sided rows made one-sided for qpsolvers, and violations measured.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 
 import numpy as np
-import qpsolvers
 
-from .._checks import positive
-from ..errors import InvalidParameter
 from ..robot import RobotModel
 from .limits import Limit
-from .tasks import Task
-from .types import Bounds, Constraint, Objective
+from .types import Bounds
 
 __all__ = [
     "UNBOUNDED_VELOCITY",
-    "build_ik",
     "intersect",
     "one_sided_rows",
-    "sum_objectives",
-    "stack_constraints",
+    "ordered",
     "velocity_bounds",
     "violation",
 ]
@@ -36,17 +31,6 @@ __all__ = [
 #: Stand-in for "no bound" handed to QP backends, some of which reject infinities [rad/s].
 #: No joint reaches it; it only keeps every backend's arithmetic finite.
 UNBOUNDED_VELOCITY = 1e6
-
-
-def sum_objectives(robot: RobotModel, tasks: Iterable[Task], dt: float) -> Objective:
-    """Return the sum of the tasks' objectives at the robot's current kinematics."""
-    H = np.zeros((robot.nv, robot.nv))
-    c = np.zeros(robot.nv)
-    for task in tasks:
-        term = task.objective(robot, dt)
-        H += term.H
-        c += term.c
-    return Objective(H, c)
 
 
 def intersect(lower: np.ndarray, upper: np.ndarray, box: Bounds) -> None:
@@ -82,19 +66,6 @@ def velocity_bounds(robot: RobotModel, limits: Iterable[Limit], dt: float) -> Bo
     return Bounds(lower, upper)
 
 
-def stack_constraints(robot: RobotModel, limits: Iterable[Limit], dt: float) -> Constraint:
-    """Return the limits' rows stacked into one one-sided ``Constraint(G, h)`` (maybe inactive).
-
-    Two-sided rows ``l <= G v <= h`` become the two rows ``G v <= h`` and ``-G v <= -l``: the
-    form ``qpsolvers.Problem`` takes.
-    """
-    rows = [limit.constraint(robot, dt) for limit in limits]
-    rows = [row.one_sided() for row in rows if not row.inactive]
-    if not rows:
-        return Constraint()
-    return Constraint(np.vstack([G for G, _ in rows]), np.concatenate([h for _, h in rows]))
-
-
 def one_sided_rows(
     G: np.ndarray, lower: np.ndarray, upper: np.ndarray
 ) -> tuple[np.ndarray | None, np.ndarray | None]:
@@ -107,32 +78,6 @@ def one_sided_rows(
     if not (up.any() or down.any()):
         return None, None
     return np.vstack((G[up], -G[down])), np.concatenate((upper[up], -lower[down]))
-
-
-def build_ik(
-    robot: RobotModel,
-    tasks: Sequence[Task],
-    limits: Sequence[Limit],
-    dt: float,
-) -> qpsolvers.Problem:
-    """Return the IK quadratic program at the robot's current kinematics.
-
-    Args:
-        robot: the model, already updated at the current configuration.
-        tasks: tasks whose objectives are summed.
-        limits: limits whose boxes are intersected and whose rows are stacked.
-        dt: control period [s].
-
-    Returns:
-        ``qpsolvers.Problem(P=H, q=c, G, h, lb=lower, ub=upper)`` over ``v`` [rad/s].
-    """
-    dt = positive("dt", dt, "s")
-    if not tasks:
-        raise InvalidParameter("tasks", tasks, "at least one task")
-    objective = sum_objectives(robot, tasks, dt)
-    box = velocity_bounds(robot, limits, dt)
-    rows = stack_constraints(robot, limits, dt)
-    return qpsolvers.Problem(objective.H, objective.c, rows.G, rows.h, lb=box.lower, ub=box.upper)
 
 
 def violation(

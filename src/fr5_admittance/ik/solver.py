@@ -2,9 +2,10 @@
 
 :class:`DiffIK` fixes the tasks, limits, period and QP backend at construction, preallocates
 every buffer, and keeps the backend alive (OSQP set up once and warm-started, proxqp updated
-in place, ...). Each :meth:`DiffIK.step` reads the robot's kinematics, assembles the same QP
-as :func:`~fr5_admittance.ik.problem.build_ik`, solves it, checks it, clips it to the box so
-limits hold exactly, and lets stateful limits record the answer.
+in place, ...). Each :meth:`DiffIK.step` reads the robot's kinematics, assembles the QP
+(:meth:`DiffIK.problem` shows it; :func:`build_ik` is that QP for a one-off), solves it,
+checks it, clips it to the box so limits hold exactly, and lets stateful limits record the
+answer.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from .settings import DEFAULT_SOLVER, VIOLATION_TOLERANCE
 from .tasks import Task
 from .types import ObjectiveSum
 
-__all__ = ["DiffIK", "IKResult"]
+__all__ = ["DiffIK", "IKResult", "build_ik"]
 
 
 class IKResult(NamedTuple):
@@ -122,11 +123,31 @@ class DiffIK:
             row = rows.stop
         self._Ax, self._clipped, self._gap = np.zeros(nv + m), np.zeros(nv + m), np.zeros(nv + m)
         self._clipped_box = self._clipped[:nv]
+        #: steps taken since construction or :meth:`reset` (each :meth:`step` call counts)
+        self.steps = 0
 
     @property
     def solver(self) -> str:
         """Name of the primary backend."""
         return self._backends[0].name
+
+    @property
+    def backends(self) -> tuple[Backend, ...]:
+        """The backends tried in order: the primary, then the fallback (if any)."""
+        return tuple(self._backends)
+
+    def wrap_backends(self, wrap, which: slice = slice(None)) -> None:
+        """Replace backends by ``wrap(backend)``: a hook for fault injection and tracing.
+
+        Args:
+            wrap: ``wrap(backend) -> backend``; the returned object answers ``solve``,
+                ``reset`` and ``name`` as a :class:`~.backends.Backend` does (it usually
+                delegates to the one it wraps).
+            which: the backends to wrap, as a slice of :attr:`backends` (default: all).
+        """
+        indices = range(len(self._backends))[which]
+        for i in indices:
+            self._backends[i] = wrap(self._backends[i])
 
     def _assemble(self) -> None:
         robot, dt = self.robot, self.dt
@@ -155,11 +176,14 @@ class DiffIK:
         for limit, G, row_lower, row_upper in self._row_views:
             limit.write_rows(robot, dt, G, row_lower, row_upper, UNBOUNDED_VELOCITY)
 
-    def problem(self) -> qpsolvers.Problem:
-        """Return the QP of the last assembly as a ``qpsolvers.Problem`` (copies).
+    def problem(self, assemble: bool = False) -> qpsolvers.Problem:
+        """Return the QP of the last assembly (or of the current kinematics, if ``assemble``).
 
-        The rows ``l <= G v <= u`` appear as ``G v <= u`` and ``-G v <= -l`` (bounded ones).
+        A ``qpsolvers.Problem`` of copies; the rows ``l <= G v <= u`` appear as ``G v <= u``
+        and ``-G v <= -l`` (the bounded ones).
         """
+        if assemble:
+            self._assemble()
         nv = self.robot.nv
         G, h = one_sided_rows(self._G, self._bounds_lower[nv:], self._bounds_upper[nv:])
         total = self._objective
@@ -205,12 +229,43 @@ class DiffIK:
                 continue
             for limit in self._stateful:
                 limit.record(v)
+            self.steps += 1
             return IKResult(v, v * self.dt, result.status, backend.name, result.iterations, worst)
+        self.steps += 1
         raise NoSolutionFound(self.solver, self.problem(), "; ".join(reasons))
 
+    def task(self, name: str) -> Task:
+        """Return the task named ``name`` (see :attr:`Task.name`)."""
+        for task in self.tasks:
+            if task.name == name:
+                return task
+        raise InvalidParameter("task", name, "one of " + ", ".join(t.name for t in self.tasks))
+
     def reset(self) -> None:
-        """Reset stateful limits and drop the backends' warm starts."""
+        """Reset stateful limits, the step count, and drop the backends' warm starts."""
+        self.steps = 0
         for limit in self.limits:
             limit.reset()
         for backend in self._backends:
             backend.reset()
+
+
+def build_ik(
+    robot: RobotModel,
+    tasks: Sequence[Task],
+    limits: Sequence[Limit],
+    dt: float,
+) -> qpsolvers.Problem:
+    """Return the IK quadratic program at the robot's current kinematics.
+
+    Exactly the QP a :class:`DiffIK` of these tasks and limits solves (it is its
+    :meth:`DiffIK.problem`), as a ``qpsolvers.Problem(P=H, q=c, G, h, lb, ub)`` over ``v``
+    [rad/s], for inspection or for any qpsolvers backend.
+
+    Args:
+        robot: the model, already updated at the current configuration.
+        tasks: tasks whose objectives are summed.
+        limits: limits whose boxes are intersected and whose rows are stacked.
+        dt: control period [s].
+    """
+    return DiffIK(robot, tasks, limits, dt).problem(assemble=True)

@@ -49,7 +49,8 @@ __all__ = [
 ]
 
 DEFAULT_APPROACH_HEIGHT = 0.02  # [m] start of the approach above the first point
-# [s] long enough for a TD-shaped 10 N setpoint (0.2-2 s, paper-notes.md sections 1 and 4)
+# [s] long enough for a TD-shaped 10 N setpoint: the TD ramps 10 N in 2 sqrt(10 / r) =
+# 0.2-2 s for the paper's r (Fig. 5), 0.23 s for its experiment's r0 = 0.05 per 8 ms sample
 DEFAULT_CONTACT_DWELL = 2.0
 # [m/s^2] gentle feed acceleration: a design choice well inside what the FR5 can do
 DEFAULT_MAX_ACCEL = 0.5

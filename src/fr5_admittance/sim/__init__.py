@@ -1,4 +1,4 @@
-"""Simulation: the paper's 1-D loop, the whole-arm loop, and the sensor and servo models.
+"""Simulation: the arm scenarios' settings and build, the sensor and servo models, faults.
 
 The names are loaded on first use: a settings check needs none of the robot or QP machinery.
 """
@@ -8,25 +8,18 @@ from __future__ import annotations
 import importlib
 
 __all__ = [
-    "LOG_CHANNELS",
     "POLISH_SCHEMA",
-    "WINDUP_TOLERANCE",
-    "ArmLoop",
     "ForceTorqueSensor",
     "JointServo",
     "TickLog",
     "build",
     "load_log",
-    "paper1d",
     "pressing_force",
     "summarise",
 ]
 
 _HOMES = {
-    "LOG_CHANNELS": "channels",
     "POLISH_SCHEMA": "arm_settings",
-    "WINDUP_TOLERANCE": "arm",
-    "ArmLoop": "arm",
     "ForceTorqueSensor": "sensor",
     "JointServo": "servo",
     "TickLog": "log",
@@ -38,8 +31,6 @@ _HOMES = {
 
 
 def __getattr__(name: str):
-    if name == "paper1d":
-        return importlib.import_module(f"{__name__}.paper1d")
     if name in _HOMES:
         return getattr(importlib.import_module(f"{__name__}.{_HOMES[name]}"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -7,87 +7,82 @@ the paper's Section V.A values on the FR5 (see each setting's doc for the source
 
 from __future__ import annotations
 
+import difflib
+import math
 from dataclasses import fields
 from typing import Any
 
-from .._checks import count, in_range, non_negative, positive
-from ..config import Schema, Setting
-from ..control import CONTROLLER_KINDS
-from ..control.td import R0_UNITS
+from ..config import Schema, allows, setting
+from ..control.registry import CONTROLLERS, TD_PREFIX, controller_kinds, controller_settings
 from ..errors import InvalidParameter
-from . import safety as _safety
+from ..plants.registry import PLANTS, plant_settings
+from ..settings import (
+    CONTACT,
+    LOG,
+    MOTION,
+    SENSOR,
+    SERVO,
+    SETPOINT,
+    SIM,
+    fraction_check,
+    non_negative_check,
+    positive_check,
+    range_check,
+)
+from ..stack import supervisor as _safety
+from ..world.registry import SURFACES, surface_settings
 
 __all__ = [
     "DEVIATIONS",
     "NO_EFFECT",
     "PATH_KINDS",
     "POLISH_SCHEMA",
-    "SURFACE_KINDS",
     "safety_settings",
     "unused_settings",
 ]
 
-#: Nominal surface shapes a scenario can plan on.
-SURFACE_KINDS = ("plane", "cylinder")
 #: How the real part differs from the planned plane (the paper's 1-D cases, in space).
 DEVIATIONS = ("none", "slope", "sine")
 #: Path shapes.
 PATH_KINDS = ("line", "raster")
 
 
-def _count(key: str, value: Any, unit: str) -> Any:
-    return int(non_negative(key, value, unit))
+_positive, _non_negative, _fraction = positive_check, non_negative_check, fraction_check
+#: The physical ranges of the arm's settings: beyond them a value cannot mean a polishing run
+#: on a 922 mm-reach arm (and would plan or allocate without end).
+_LENGTH = range_check(0.0, 5.0, low_open=True)  # [m] a pass, a patch, a radius
+_SHORT_LENGTH = range_check(0.0, 1.0)  # [m] approach, lead-in/out, retract
+_SPEED = range_check(0.0, 2.0, low_open=True)  # [m/s]
+_s = setting
 
 
-def _at_least_one(key: str, value: Any, unit: str) -> Any:
-    return count(key, value, 1)
+def _registered(names, what: str):
+    @allows(f"a registered {what} (listed by --help)")
+    def check(key: str, value: Any, unit: str) -> Any:
+        known = names()
+        if value not in known:
+            close = difflib.get_close_matches(str(value), list(known), n=1)
+            hint = f"did you mean {close[0]!r}?" if close else ""
+            raise InvalidParameter(key, value, f"a registered {what}: " + ", ".join(known), hint)
+        return value
+
+    return check
 
 
-#: Largest noise seed (numpy's generators take any non-negative integer; 32 bits is plenty).
-MAX_SEED = 2**32 - 1
-
-
-def _seed(key: str, value: Any, unit: str) -> Any:
-    if not 0 <= value <= MAX_SEED:
-        raise InvalidParameter(key, value, f"an integer in [0, {MAX_SEED}]")
-    return value
-
-
-def _fraction(key: str, value: Any, unit: str) -> Any:
-    return in_range(key, value, 0.0, 1.0, unit, low_open=True)
-
-
-_positive, _non_negative = positive, non_negative
-
-
-def _s(key, default, unit="", doc="", check=None, kind="float", choices=()):
-    """Declare one setting; ``check(key, value, unit)`` is given the setting's unit."""
-    bound = None if check is None else (lambda k, v: check(k, v, unit))
-    return Setting(key, default, kind, unit, doc, bound, tuple(choices))
+_controller_kind = _registered(controller_kinds, "controller")
+_surface_kind = _registered(SURFACES.names, "surface")
+_plant_kind = _registered(PLANTS.names, "plant")
 
 
 POLISH_SCHEMA = Schema(
     [
-        # --- loop ---------------------------------------------------------------------------
-        _s("sim.dt", 0.001, "s", "control period (1 ms; the FR5's ServoJ is 8 ms)", _positive),
-        _s(
-            "sim.steady_window",
-            5.0,
-            "s",
-            "final window of the polishing phase for the steady-state band and RMS",
-            _positive,
-        ),
-        _s("sim.seed", 0, "", "seed of the sensor noise, in [0, 2^32 - 1]", _seed, kind="int"),
-        # --- log ----------------------------------------------------------------------------
-        _s(
-            "log.every",
-            1,
-            "ticks",
-            "keep one tick in this many in the log (the metrics still see every tick)",
-            _at_least_one,
-            kind="int",
-        ),
-        _s("log.csv", True, "", "also write the log as CSV (log.csv)", kind="bool"),
+        *SIM,
+        *LOG,
+        *SETPOINT,
+        *CONTACT,
+        *MOTION,
+        *SENSOR,
+        *SERVO,
         # --- robot --------------------------------------------------------------------------
         _s("robot.name", "fr5", "", "'fr5', a URDF path or an example-robot-data name", kind="str"),
         _s(
@@ -95,9 +90,15 @@ POLISH_SCHEMA = Schema(
             0.18,
             "m",
             "tool tip distance from the flange along its z",
-            _positive,
+            range_check(0.0, 0.5, low_open=True, high_open=True),
         ),
-        _s("robot.tool_mass", 1.2, "kg", "mass of sensor, spindle and pad", _non_negative),
+        _s(
+            "robot.tool_mass",
+            1.2,
+            "kg",
+            "mass of sensor, spindle and pad (the FR5 carries 5 kg)",
+            range_check(0.0, 5.0),
+        ),
         _s(
             "robot.tool_parent",
             "",
@@ -114,56 +115,31 @@ POLISH_SCHEMA = Schema(
             "[] = the robot's own (FR5: tool down in front; others: mid-range)",
             kind="floats",
         ),
-        # --- force controller ---------------------------------------------------------------
+        # --- force controller (its own settings come from the controller registry) -------
         _s(
             "controller.kind",
             "TD+AAC",
             "",
-            "force controller",
+            "force controller: any registered kind, or TD+ in front of one",
+            _controller_kind,
             kind="str",
-            choices=CONTROLLER_KINDS,
         ),
-        _s("controller.m", 1.0, "kg", "virtual mass (paper V.A)", _positive),
-        _s("controller.b", 125.0, "N s/m", "virtual damping (paper V.A)", _positive),
-        _s("controller.k", 0.0, "N/m", "virtual stiffness (paper V.A: 0)", _non_negative),
-        _s("controller.sigma", 0.002, "", "AAC adaptation rate per tick (paper V.A)", _positive),
-        _s("controller.ki", 0.0, "1/s", "AAC integral gain sigma/dt; 0 = use sigma", _non_negative),
-        _s("td.r0", 500.0, "", "TD speed factor, in td.r0_unit", _positive),
-        _s("td.r0_unit", "N/s^2", "", "unit of td.r0", kind="str", choices=R0_UNITS),
-        _s("td.h0", 0.0, "s", "TD filter factor; 0 = the control period", _non_negative),
-        _s("setpoint.force", 50.0, "N", "desired pressing force (paper V.A: 50 N)", _positive),
         # --- contact ------------------------------------------------------------------------
-        _s("env.stiffness", 6000.0, "N/m", "mean contact stiffness (paper V.A)", _positive),
-        _s(
-            "env.stiffness_amplitude",
-            200.0,
-            "N/m",
-            "its sinusoidal variation (paper V.A)",
-            _non_negative,
-        ),
-        _s(
-            "env.stiffness_period",
-            8.0,
-            "s",
-            "period of the variation (paper: sin(pi t/4))",
-            _positive,
-        ),
-        _s("env.damping", 0.0, "N s/m", "contact damping along the normal", _non_negative),
-        _s("env.friction", 0.0, "", "Coulomb friction coefficient", _non_negative),
+        _s("env.friction", 0.0, "", "Coulomb friction coefficient", range_check(0.0, 10.0)),
         _s(
             "env.hard_spot_factor",
             1.0,
             "",
             "stiffness factor inside the hard spot (1 = none)",
-            _positive,
+            range_check(0.0, 1e6, low_open=True),
         ),
-        _s("env.hard_spot_radius", 0.02, "m", "radius of the hard spot", _positive),
+        _s("env.hard_spot_radius", 0.02, "m", "radius of the hard spot", _LENGTH),
         _s(
             "env.hard_spot_s",
             0.1,
             "m",
             "distance of the hard spot along the first pass",
-            _non_negative,
+            range_check(0.0, 5.0),
         ),
         # --- workpiece ----------------------------------------------------------------------
         _s("workpiece.x", 0.45, "m", "part origin in the robot base frame (first pass start)"),
@@ -179,16 +155,9 @@ POLISH_SCHEMA = Schema(
             "surface.kind",
             "plane",
             "",
-            "nominal surface the path is planned on",
+            "nominal surface the path is planned on: any registered surface",
+            _surface_kind,
             kind="str",
-            choices=SURFACE_KINDS,
-        ),
-        _s(
-            "surface.radius",
-            0.3,
-            "m",
-            "radius of a cylinder surface (axis along part x)",
-            _positive,
         ),
         _s(
             "surface.deviation",
@@ -200,27 +169,18 @@ POLISH_SCHEMA = Schema(
             choices=DEVIATIONS,
         ),
         _s(
-            "surface.slope_rate",
-            0.01,
-            "m/s",
-            "rise rate under the tool at the feed speed (paper 1-D slope)",
-        ),
-        _s("surface.sine_amplitude", 0.01, "m", "sine amplitude (paper 1-D sine)", _non_negative),
-        _s(
-            "surface.sine_period",
-            2.0,
-            "s",
-            "sine period under the tool at the feed speed",
-            _positive,
-        ),
-        _s(
             "surface.offset",
             0.0,
             "m",
             "registration error: real part higher (+) or lower (-) than planned, along its normal",
+            range_check(-1.0, 1.0),
         ),
         _s(
-            "surface.tilt", 0.0, "rad", "registration error: tilt of the real part about its y axis"
+            "surface.tilt",
+            0.0,
+            "rad",
+            "registration error: tilt of the real part about its y axis",
+            range_check(-math.pi, math.pi),
         ),
         # --- path ---------------------------------------------------------------------------
         _s(
@@ -231,17 +191,17 @@ POLISH_SCHEMA = Schema(
             kind="str",
             choices=PATH_KINDS,
         ),
-        _s("path.length", 0.5, "m", "length of each pass", _positive),
-        _s("path.width", 0.1, "m", "raster patch width across the passes", _positive),
-        _s("path.stepover", 0.02, "m", "raster distance between passes", _positive),
-        _s("path.feed", 0.04, "m/s", "feed speed along the passes", _positive),
+        _s("path.length", 0.5, "m", "length of each pass", _LENGTH),
+        _s("path.width", 0.1, "m", "raster patch width across the passes", _LENGTH),
+        _s("path.stepover", 0.02, "m", "raster distance between passes", range_check(1e-4, 5.0)),
+        _s("path.feed", 0.04, "m/s", "feed speed along the passes", range_check(1e-4, 2.0)),
         _s(
             "path.approach_height",
             0.0,
             "m",
             "approach from and retract to this height above the surface; 0 = start at rest "
             "touching the part, no retract (the paper)",
-            _non_negative,
+            _SHORT_LENGTH,
         ),
         _s(
             "path.dwell",
@@ -250,23 +210,17 @@ POLISH_SCHEMA = Schema(
             "time at the first point while the force builds up",
             _non_negative,
         ),
-        _s("path.lead_in", 0.0, "m", "lead-in length before the first pass", _non_negative),
-        _s("path.lead_out", 0.0, "m", "lead-out length after the last pass", _non_negative),
-        _s("path.max_accel", 0.5, "m/s^2", "feed acceleration limit", _positive),
-        # --- sensor and servo ---------------------------------------------------------------
-        _s("sensor.noise_std", 0.0, "N", "white noise on each force axis", _non_negative),
-        _s("sensor.bias", 0.0, "N", "constant bias on the force along the tool axis"),
-        _s("sensor.delay_ticks", 0, "ticks", "transport delay of the readings", _count, kind="int"),
-        _s("sensor.cutoff_hz", 0.0, "Hz", "first-order low-pass cut-off; 0 = none", _non_negative),
-        _s("servo.kind", "ideal", "", "joint servo model", kind="str", choices=("ideal", "lag")),
-        _s("servo.tau", 0.0, "s", "first-order lag time constant", _non_negative),
+        _s("path.lead_in", 0.0, "m", "lead-in length before the first pass", _SHORT_LENGTH),
+        _s("path.lead_out", 0.0, "m", "lead-out length after the last pass", _SHORT_LENGTH),
+        _s("path.max_accel", 0.5, "m/s^2", "feed acceleration limit", range_check(1e-3, 100.0)),
+        # --- plant ---------------------------------------------------------------------
         _s(
-            "servo.delay_ticks",
-            0,
-            "ticks",
-            "transport delay of the joint command",
-            _count,
-            kind="int",
+            "plant.kind",
+            "kinematic",
+            "",
+            "what the stack drives: any registered plant",
+            _plant_kind,
+            kind="str",
         ),
         # --- IK -----------------------------------------------------------------------------
         _s("ik.solver", "osqp", "", "QP backend (any installed qpsolvers backend)", kind="str"),
@@ -283,7 +237,7 @@ POLISH_SCHEMA = Schema(
             0.02,
             "rad",
             "keep joints this far inside their limits",
-            _non_negative,
+            range_check(0.0, 1.0),
         ),
         _s("ik.velocity_scale", 1.0, "", "fraction of the joint velocity limits usable", _fraction),
         _s(
@@ -291,16 +245,16 @@ POLISH_SCHEMA = Schema(
             0.0,
             "rad/s^2",
             "joint acceleration limit; 0 = none",
-            _non_negative,
+            range_check(0.0, 1e6),
         ),
         _s(
             "ik.posture_cost",
             1e-3,
             "",
             "weight of the posture task (keeps the elbow near home)",
-            _non_negative,
+            range_check(0.0, 1e6),
         ),
-        # --- safety supervisor (sim/safety.py) ----------------------------------------------
+        # --- safety supervisor (stack/supervisor.py) -------------------------------------------
         _s("safety.enabled", True, "", "run the safety supervisor", kind="bool"),
         _s(
             "safety.force_limit",
@@ -313,8 +267,8 @@ POLISH_SCHEMA = Schema(
             "safety.sensor_range",
             _safety.SENSOR_RANGE,
             "N",
-            "readings beyond this force are sensor faults (held, not used)",
-            _positive,
+            "readings beyond this force are faults (held), or an over-force if they last",
+            range_check(0.0, 1e5, low_open=True),
         ),
         _s(
             "safety.stale_time",
@@ -335,14 +289,14 @@ POLISH_SCHEMA = Schema(
             _safety.MAX_CORRECTION,
             "m",
             "clamp of the admittance correction along the normal",
-            _positive,
+            range_check(0.0, 1.0, low_open=True),
         ),
         _s(
             "safety.tool_speed",
             _safety.TOOL_SPEED,
             "m/s",
             "tool speed limit per world axis, a QP constraint; 0 = none",
-            _non_negative,
+            range_check(0.0, 10.0),
         ),
         _s(
             "safety.contact_force",
@@ -363,21 +317,21 @@ POLISH_SCHEMA = Schema(
             _safety.APPROACH_SPEED,
             "m/s",
             "speed toward the part after contact loss",
-            _positive,
+            range_check(0.0, 1.0, low_open=True),
         ),
         _s(
             "safety.retract_speed",
             _safety.RETRACT_SPEED,
             "m/s",
             "retract speed after an abort",
-            _positive,
+            range_check(0.0, 1.0, low_open=True),
         ),
         _s(
             "safety.retract_distance",
             _safety.RETRACT_DISTANCE,
             "m",
             "retract distance after an abort",
-            _positive,
+            range_check(0.0, 1.0, low_open=True),
         ),
         _s(
             "safety.tracking_limit",
@@ -400,12 +354,13 @@ POLISH_SCHEMA = Schema(
         _s("safety.workspace_y_max", _safety.WORKSPACE_MAX[1], "m", "workspace box, upper y"),
         _s("safety.workspace_z_min", _safety.WORKSPACE_MIN[2], "m", "workspace box, lower z"),
         _s("safety.workspace_z_max", _safety.WORKSPACE_MAX[2], "m", "workspace box, upper z"),
-    ]
+    ],
+    providers=(controller_settings, surface_settings, plant_settings),
 )
 
 
 def safety_settings(config: Any) -> _safety.SafetySettings:
-    """Return the checked :class:`~fr5_admittance.sim.safety.SafetySettings` of a config."""
+    """Return the checked :class:`~fr5_admittance.stack.supervisor.SafetySettings` of a config."""
     names = [f.name for f in fields(_safety.SafetySettings) if not f.name.startswith("workspace")]
     return _safety.SafetySettings(
         **{name: config[f"safety.{name}"] for name in names},
@@ -414,31 +369,24 @@ def safety_settings(config: Any) -> _safety.SafetySettings:
     )
 
 
-def _has_td(c: Any) -> bool:
-    return c["controller.kind"].startswith("TD+")
-
-
-def _adapts(c: Any) -> bool:
-    return "AAC" in c["controller.kind"]
+def _uses(c: Any, key: str) -> bool:
+    """True if the chosen controller (and its TD, for ``TD+``) reads ``key``."""
+    kind = c["controller.kind"]
+    shaped = kind.startswith(TD_PREFIX)
+    entry = CONTROLLERS.get(kind.removeprefix(TD_PREFIX))
+    if key.startswith("td."):
+        return shaped
+    return any(s.key == key for s in entry.settings)
 
 
 #: Settings that do nothing under some other settings: ``(keys, applies(config), why(config))``.
 #: A key the user sets with ``--set`` while ``applies`` is false gets a warning (the run
-#: goes on: the setting is simply unused).
+#: goes on: the setting is simply unused). The controllers' settings are judged by the chosen
+#: controller's own list (see :func:`unused_settings`).
 NO_EFFECT: tuple[tuple[tuple[str, ...], Any, Any], ...] = (
     (
-        ("td.r0", "td.r0_unit", "td.h0"),
-        _has_td,
-        lambda c: f"controller.kind {c['controller.kind']!r} has no TD",
-    ),
-    (
-        ("controller.sigma", "controller.ki"),
-        _adapts,
-        lambda c: f"controller.kind {c['controller.kind']!r} does not adapt",
-    ),
-    (
         ("controller.sigma",),
-        lambda c: not c["controller.ki"],
+        lambda c: not (_uses(c, "controller.ki") and c["controller.ki"]),
         lambda c: f"controller.ki = {c['controller.ki']:g} 1/s is set and takes its place",
     ),
     (("servo.tau",), lambda c: c["servo.kind"] == "lag", lambda c: "servo.kind is 'ideal'"),
@@ -446,11 +394,6 @@ NO_EFFECT: tuple[tuple[tuple[str, ...], Any, Any], ...] = (
         ("path.width", "path.stepover"),
         lambda c: c["path.kind"] == "raster",
         lambda c: "path.kind is 'line'",
-    ),
-    (
-        ("surface.radius",),
-        lambda c: c["surface.kind"] == "cylinder",
-        lambda c: "surface.kind is 'plane'",
     ),
     (
         ("surface.slope_rate",),
@@ -479,6 +422,21 @@ def unused_settings(config: Any) -> list[str]:
     """Return a warning for each ``--set`` key that has no effect with the other settings."""
     warnings = []
     given = {k for k, source in config.sources.items() if source == "--set"}
+    kind, surface = config["controller.kind"], config["surface.kind"]
+    controllers = {s.key for s in controller_settings()}
+    surfaces = {s.key for s in surface_settings()}
+    surface_reads = {s.key for s in SURFACES.get(surface).settings}
+    for key in sorted(given):
+        if key in controllers and not _uses(config, key):
+            why = "has no TD" if key.startswith("td.") else "does not read it"
+            warnings.append(
+                f"--set {key}={config[key]!r} has no effect: controller.kind {kind!r} {why}"
+            )
+        elif key in surfaces and key not in surface_reads:
+            warnings.append(
+                f"--set {key}={config[key]!r} has no effect: surface.kind {surface!r} does "
+                "not read it"
+            )
     for keys, applies, why in NO_EFFECT:
         if applies(config):
             continue

@@ -1,6 +1,6 @@
 """Whole-tick timings of the polishing loop, one row per QP backend.
 
-A tick is everything in :meth:`ArmLoop.run`'s loop body: actual FK, contact, sensor, safety
+A tick is everything in :meth:`Runner.run`'s loop body: actual FK, contact, sensor, safety
 supervisor, force controller, IK (kinematics update + QP with joint limits and the tool speed
 rows), anti-windup read-back, servo and logging. The run is ``freeform`` (curved part,
 friction, sensor noise, 1 ms); the ticks timed are ``ticks`` of its polishing phase (after

@@ -18,14 +18,22 @@ from typing import Any
 
 import numpy as np
 
-from ..config import scenario_path
-from ..ik.backends import BackendResult
+from ..ik import DiffIK
+from ..ik.backends import Backend, BackendResult
 from ..planning import IN_CONTACT_PHASES, Phase
-from .arm import ArmLoop
-from .arm_settings import POLISH_SCHEMA
+from ..runner import Runner
+from ..runs import load_scenario
 from .scenario import build
 
-__all__ = ["FAULTS", "MATRIX_CONTROLLERS", "Fault", "FaultResult", "run_fault", "run_matrix"]
+__all__ = [
+    "FAULTS",
+    "MATRIX_CONTROLLERS",
+    "FailingBackend",
+    "Fault",
+    "FaultResult",
+    "run_fault",
+    "run_matrix",
+]
 
 #: The base scenario and its overrides: short, 8 ms, approach from 10 mm above.
 BASE_SCENARIO = "fr5-experiment"
@@ -79,33 +87,33 @@ class Fault:
     name: str
     expected: str
     overrides: tuple[str, ...] = ()
-    inject: Callable[[ArmLoop, int], None] | None = None
+    inject: Callable[[Runner, int], None] | None = None
     from_start: bool = False
     spike: bool = False
 
 
-def _spike(loop: ArmLoop, tick: int) -> None:
+def _spike(run: Runner, tick: int) -> None:
     def corrupt(k: int, wrench: np.ndarray) -> np.ndarray:
         if k == tick:
             wrench[2] -= SPIKE_FORCE  # pressing reads as -F_z
         return wrench
 
-    loop.sensor.corrupt = corrupt
+    run.plant.sensor.corrupt = corrupt
 
 
-def _dropout(loop: ArmLoop, tick: int) -> None:
-    end = tick + max(1, round(DROPOUT_TIME / loop.dt))
+def _dropout(run: Runner, tick: int) -> None:
+    end = tick + max(1, round(DROPOUT_TIME / run.dt))
 
     def corrupt(k: int, wrench: np.ndarray) -> np.ndarray:
         if tick <= k < end:
             wrench[:] = np.nan
         return wrench
 
-    loop.sensor.corrupt = corrupt
+    run.plant.sensor.corrupt = corrupt
 
 
-def _drift(loop: ArmLoop, tick: int) -> None:
-    sensor = loop.sensor
+def _drift(run: Runner, tick: int) -> None:
+    sensor = run.plant.sensor
 
     def corrupt(k: int, wrench: np.ndarray) -> np.ndarray:
         if k == tick:
@@ -117,44 +125,50 @@ def _drift(loop: ArmLoop, tick: int) -> None:
     sensor.corrupt = corrupt
 
 
-def _failing(backends: Sequence[Any], tick_box: list[int], start: int, ticks: int) -> None:
-    for backend in backends:
-        solve = backend.solve
+class FailingBackend:
+    """A QP backend that fails during a window of IK steps, else solves with the one it wraps.
 
-        def failing(*args, _solve=solve):
-            if start <= tick_box[0] < start + ticks:
-                return BackendResult(None, "injected failure", 0)
-            return _solve(*args)
+    Args:
+        inner: the backend wrapped.
+        ik: the IK it belongs to (its ``steps`` count says which step this is).
+        start: the first IK step that fails.
+        ticks: how many steps fail.
+    """
 
-        backend.solve = failing
+    def __init__(self, inner: Backend, ik: DiffIK, start: int, ticks: int) -> None:
+        self.inner, self.ik, self.start, self.ticks = inner, ik, start, ticks
+        self.name = inner.name
+
+    def solve(self, *problem) -> BackendResult:
+        """Fail inside the window, else delegate."""
+        if self.start <= self.ik.steps < self.start + self.ticks:
+            return BackendResult(None, "injected failure", 0)
+        return self.inner.solve(*problem)
+
+    def reset(self) -> None:
+        """Delegate."""
+        self.inner.reset()
 
 
-def _solver(all_backends: bool) -> Callable[[ArmLoop, int], None]:
-    def inject(loop: ArmLoop, tick: int) -> None:
-        ik = loop.ik
-        counter = [0]
-        step = ik.step
-
-        def counted(q=None):
-            try:
-                return step(q)
-            finally:
-                counter[0] += 1
-
-        ik.step = counted
-        backends = ik._backends if all_backends else ik._backends[:1]
-        _failing(backends, counter, tick, SOLVER_FAILURE_TICKS)
+def _solver(all_backends: bool) -> Callable[[Runner, int], None]:
+    def inject(run: Runner, tick: int) -> None:
+        ik = run.stack.ik
+        ik.wrap_backends(
+            lambda backend: FailingBackend(backend, ik, tick, SOLVER_FAILURE_TICKS),
+            slice(None) if all_backends else slice(0, 1),
+        )
 
     return inject
 
 
-def _start_at_limit(offset: float) -> Callable[[ArmLoop, int], None]:
-    def inject(loop: ArmLoop, tick: int) -> None:
-        limits = loop.robot.limits
-        q0 = loop.q0.copy()
+def _start_at_limit(offset: float) -> Callable[[Runner, int], None]:
+    def inject(run: Runner, tick: int) -> None:
+        stack = run.stack
+        limits = stack.robot.limits
+        q0 = stack.q0.copy()
         q0[LIMIT_JOINT] = limits.upper[LIMIT_JOINT] + offset
-        loop.q0 = q0
-        posture = loop.ik.tasks[1]  # keeps the elbow near the start: aim it inside the limits
+        stack.q0 = q0
+        posture = stack.ik.task("posture")  # keeps the elbow near the start: aim it inside
         posture.set_target(np.clip(q0, limits.lower + NEAR_LIMIT, limits.upper - NEAR_LIMIT))
 
     return inject
@@ -223,7 +237,7 @@ def limit_violations(q: np.ndarray, q0: np.ndarray, lower: np.ndarray, upper: np
     return int(np.count_nonzero(worse.any(axis=1)))
 
 
-def _recovery(loop: ArmLoop, start: int, completed: bool) -> float | None:
+def _recovery(loop: Runner, start: int, completed: bool) -> float | None:
     data = loop.log.view()
     pressing = np.isin(data["phase"], [int(p) for p in IN_CONTACT_PHASES])
     band = max(RECOVERY_BAND * loop.force, RECOVERY_BAND_MIN)
@@ -240,10 +254,11 @@ def _recovery(loop: ArmLoop, start: int, completed: bool) -> float | None:
     return float((k - start) * loop.dt)
 
 
-def run_fault(fault: Fault, controller: str) -> FaultResult:
-    """Build the base run with ``fault`` and ``controller``, run it, judge it."""
-    sets = [*BASE_OVERRIDES, *fault.overrides, f'controller.kind="{controller}"']
-    config = POLISH_SCHEMA.load(scenario_path(BASE_SCENARIO), sets)
+def run_fault(fault: Fault, controller: str, plant: str | None = None) -> FaultResult:
+    """Build the base run with ``fault``, ``controller`` (and ``plant``), run it, judge it."""
+    config = load_scenario(
+        BASE_SCENARIO, controller, [*BASE_OVERRIDES, *fault.overrides], plant=plant
+    )
     # the real part may be stiffer than the stability check's range: that is the fault
     loop = build(config, allow_unstable=True)
     phase = np.asarray(loop.path.phase)
@@ -283,7 +298,9 @@ FORCE_MARGIN = 0.1
 
 
 def run_matrix(
-    controllers: Sequence[str] = MATRIX_CONTROLLERS, faults: Sequence[Fault] = FAULTS
+    controllers: Sequence[str] = MATRIX_CONTROLLERS,
+    faults: Sequence[Fault] = FAULTS,
+    plant: str | None = None,
 ) -> list[FaultResult]:
-    """Run every fault against every controller; return the verdicts."""
-    return [run_fault(fault, kind) for fault in faults for kind in controllers]
+    """Run every fault against every controller (on ``plant``); return the verdicts."""
+    return [run_fault(fault, kind, plant) for fault in faults for kind in controllers]

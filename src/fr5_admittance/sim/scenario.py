@@ -1,9 +1,10 @@
 """Build a whole-arm polishing run from checked settings, and summarise its log.
 
 :func:`build` turns a :class:`~fr5_admittance.config.Config` of
-:data:`~fr5_admittance.sim.arm_settings.POLISH_SCHEMA` into a ready :class:`ArmLoop`:
-robot with tool, workpiece (nominal and actual surface), contact, path, controller, sensor,
-servo and IK. :func:`summarise` computes the metrics ``fr5-admittance polish`` reports.
+:data:`~fr5_admittance.sim.arm_settings.POLISH_SCHEMA` into a ready
+:class:`~fr5_admittance.runner.Runner`: the controller stack (robot with tool, path,
+controller, supervisor, IK) and the plant it drives (``plant.kind``). :func:`summarise`
+returns the metrics ``fr5-admittance polish`` reports.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..analysis.run_metrics import RunMetrics
+from ..analysis.run_metrics import FORCE_METRIC_PHASES, RunMetrics
 from ..config import Config
 from ..errors import Fr5AdmittanceError, InvalidParameter
 from ..ik import (
@@ -28,13 +29,12 @@ from ..ik import (
 from ..ik.backends import available
 from ..ik.limits import AccelerationLimit
 from ..planning import Phase
+from ..plants.registry import PLANTS
 from ..robot import RobotModel, load_robot
-from ..world import HardSpot, PaperStiffness, SpringContact
-from .arm import FORCE_METRIC_PHASES, ArmLoop
+from ..runner import Runner
+from ..stack.stack import ControllerStack
+from ..stack.supervisor import Supervisor
 from .arm_settings import safety_settings
-from .safety import Supervisor
-from .sensor import ForceTorqueSensor
-from .servo import JointServo
 from .setup import (
     check_scenario_stability,
     controller_from,
@@ -180,8 +180,8 @@ def build(
     force: bool = False,
     out: str | Path | None = None,
     validated: tuple | None = None,
-) -> ArmLoop:
-    """Return a ready-to-run :class:`ArmLoop` for the settings.
+) -> Runner:
+    """Return a ready-to-run :class:`~fr5_admittance.runner.Runner` for the settings.
 
     Args:
         config: checked settings of :data:`POLISH_SCHEMA`.
@@ -211,20 +211,6 @@ def build(
         tool_parent=config["robot.tool_parent"] or None,
         home=config["robot.home"] or None,
     )
-    stiffness = PaperStiffness(
-        config["env.stiffness"], config["env.stiffness_amplitude"], config["env.stiffness_period"]
-    )
-    if config["env.hard_spot_factor"] != 1.0:
-        stiffness = HardSpot(
-            stiffness,
-            (config["env.hard_spot_s"], 0.0),
-            config["env.hard_spot_radius"],
-            config["env.hard_spot_factor"],
-            workpiece.nominal.T_world_part,
-        )
-    contact = SpringContact(
-        workpiece.actual, stiffness, config["env.damping"], config["env.friction"]
-    )
     first = path.window(0, 1)
     T_start = pin.SE3(first.R_world_tool[0], first.p_world[0])
     q0 = initial_configuration(robot, T_start, "tool_tip", robot.home)
@@ -249,43 +235,24 @@ def build(
         if config["safety.tool_speed"] > 0.0:
             limits.append(CartesianSpeedLimit(robot, "tool_tip", config["safety.tool_speed"]))
     ik = DiffIK(robot, tasks, limits, dt, solver=config["ik.solver"], fallback=_fallback(config))
-    bias = np.zeros(6)
-    bias[2] = -config["sensor.bias"]  # a positive bias reads as extra pressing force (-F_z)
-    sensor = ForceTorqueSensor(
-        dt,
-        noise_std_force=config["sensor.noise_std"],
-        bias=bias,
-        delay_ticks=config["sensor.delay_ticks"],
-        cutoff_hz=config["sensor.cutoff_hz"] or None,
-        seed=config["sim.seed"],
-    )
-    servo = JointServo(
-        dt,
+    stack = ControllerStack(
+        robot,
+        path,
+        controller_from(config),
+        ik,
+        task,
+        config["setpoint.force"],
         q0,
-        config["servo.kind"],
-        config["servo.tau"] or None,
-        config["servo.delay_ticks"],
+        dt,
+        supervisor,
     )
-    loop = ArmLoop(
-        dt=dt,
-        robot=robot,
-        path=path,
-        contact=contact,
-        controller=controller_from(config),
-        sensor=sensor,
-        servo=servo,
-        ik=ik,
-        frame_task=task,
-        force=config["setpoint.force"],
-        q0=q0,
-        supervisor=supervisor,
-        steady_window=config["sim.steady_window"],
-    )
-    loop.warnings = warnings
-    return loop
+    plant = PLANTS.get(config["plant.kind"]).builder(config, robot, workpiece)
+    runner = Runner(stack, plant, config["sim.steady_window"], workpiece)
+    runner.warnings = warnings
+    return runner
 
 
-def summarise(loop: ArmLoop, steady_window: float | None = None) -> dict[str, Any]:
+def summarise(loop: Runner, steady_window: float | None = None) -> dict[str, Any]:
     """Return the run's metrics: force (pressing phases), path error, joint margins, timing.
 
     Every key is present; a metric the run did not get to is ``None`` (no steady window

@@ -12,17 +12,18 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.run_metrics import FORCE_METRIC_PHASES
 from ..config import Config
-from ..control import check_stability, make_controller
-from ..control.stability import explain_instability
+from ..control.registry import build_controller, check_controller
 from ..errors import InvalidParameter, UnstableSettings
 from ..planning import plan_line, plan_raster
-from ..world import CylinderSection, Plane, Workpiece
+from ..runner import log_channels
+from ..stack.supervisor import FORCE_LIMIT_RATIO, LANDING_FRACTION
+from ..world import Workpiece
+from ..world.registry import SURFACES
 from .arm_settings import safety_settings, unused_settings
-from .channels import FORCE_METRIC_PHASES, log_channels
 from .log import MEMORY_TICKS, log_bytes_per_row
 from .resources import ARM_TICK_SECONDS, Estimate, check_estimate
-from .safety import FORCE_LIMIT_RATIO, LANDING_FRACTION
 
 __all__ = [
     "CSV_BYTES_PER_VALUE",
@@ -52,25 +53,27 @@ def part_frame(config: Config) -> np.ndarray:
 
 
 def workpiece_from(config: Config) -> Workpiece:
-    """Return the nominal and actual surfaces the settings describe."""
+    """Return the nominal and actual surfaces the settings describe.
+
+    The nominal surface is the registered ``surface.kind``; the paper's deviations
+    (``surface.deviation``) lay a rising or wavy real part under a planned flat one; a
+    registration error (``surface.offset``, ``surface.tilt``) moves the real part.
+    """
     T = part_frame(config)
-    feed = config["path.feed"]
-    if config["surface.kind"] == "cylinder":
-        # axis along the part's x: passes along x run along the cylinder's length
-        nominal = CylinderSection(config["surface.radius"], (1.0, 0.0), True, T)
-        workpiece = Workpiece.exact(nominal)
-        if config["surface.deviation"] != "none":
-            raise InvalidParameter(
-                "surface.deviation",
-                config["surface.deviation"],
-                "'none' for a cylinder (the paper's slope and sine deviate from a plane)",
-            )
-    elif config["surface.deviation"] == "none":
-        workpiece = Workpiece.exact(Plane(T))
+    entry = SURFACES.get(config["surface.kind"])
+    deviation = config["surface.deviation"]
+    if deviation != "none" and not entry.deviates:
+        raise InvalidParameter(
+            "surface.deviation",
+            deviation,
+            f"'none' for a {entry.name} (the paper's slope and sine deviate from a plane)",
+        )
+    if deviation == "none":
+        workpiece = Workpiece.exact(entry.builder(config, T))
     else:
         workpiece = Workpiece.paper_case(
-            config["surface.deviation"],
-            feed,
+            deviation,
+            config["path.feed"],
             (1.0, 0.0),
             T,
             slope_rate=config["surface.slope_rate"],
@@ -108,34 +111,8 @@ def plan_path(config: Config, workpiece: Workpiece):
 
 
 def controller_from(config: Config):
-    """Return a fresh force controller for the settings' ``controller.*`` and ``td.*``."""
-    ki = config["controller.ki"] or None
-    dt = config["sim.dt"]
-    return make_controller(
-        config["controller.kind"],
-        m=config["controller.m"],
-        b=config["controller.b"],
-        k=config["controller.k"],
-        dt=dt,
-        sigma=None if ki else config["controller.sigma"],
-        ki=ki,
-        r0=config["td.r0"],
-        h0=config["td.h0"] or None,
-        r0_unit=config["td.r0_unit"],
-    )
-
-
-#: Which stability parameter a setting feeds (to name the one a user changed).
-_STABILITY_KEYS = {
-    "controller.m": "m",
-    "controller.b": "b",
-    "sim.dt": "dt",
-    "env.stiffness": "k_e",
-    "env.stiffness_amplitude": "k_e",
-    "env.hard_spot_factor": "k_e",
-    "controller.sigma": "sigma",
-    "controller.ki": "sigma",
-}
+    """Return a fresh force controller of ``controller.kind`` for the settings."""
+    return build_controller(config["controller.kind"], config, config["sim.dt"])
 
 
 def stiffness_range(config: Config) -> tuple[float, float]:
@@ -150,33 +127,18 @@ def stiffness_range(config: Config) -> tuple[float, float]:
 def check_scenario_stability(config: Config) -> None:
     """Raise :class:`UnstableSettings` if the force loop is unstable over the stiffness range.
 
-    Every controller is checked: AC (and TD+AC) as the admittance loop alone, AAC with its
-    adaptation. The message names the setting at fault and its nearest stable value.
+    Runs the chosen controller's own stability check (AC and TD+AC as the admittance loop
+    alone, AAC with its adaptation); the message names the setting at fault and its nearest
+    stable value, the settings the user changed first.
     """
-    dt = config["sim.dt"]
-    adapts = "AAC" in config["controller.kind"]
-    ki = config["controller.ki"] if adapts and config["controller.ki"] else None
-    sigma = (ki * dt if ki else config["controller.sigma"]) if adapts else 0.0
-    m, b = config["controller.m"], config["controller.b"]
-    k_min, k_max = stiffness_range(config)
-    report = check_stability(m, b, dt, sigma, k_min, k_max, config["controller.k"])
-    if report.stable:
-        return
+    kind = config["controller.kind"]
     changed = [k for k, source in config.sources.items() if source == "--set"]
-    suspects = tuple(dict.fromkeys(_STABILITY_KEYS[k] for k in changed if k in _STABILITY_KEYS))
-    keys = {
-        "m": "controller.m",
-        "b": "controller.b",
-        "dt": "sim.dt",
-        "k_e": "env.stiffness",
-        "sigma": "controller.ki" if ki else "controller.sigma",
-    }
-    message = explain_instability(
-        m, b, dt, sigma, k_min, k_max, config["controller.k"], keys=keys, suspects=suspects, ki=ki
-    )
-    raise UnstableSettings(
-        f"{config['controller.kind']}: {message} (pass --allow-unstable to run it anyway)"
-    )
+    try:
+        check_controller(kind, config, config["sim.dt"], stiffness_range(config), changed)
+    except UnstableSettings as error:
+        raise UnstableSettings(
+            f"{kind}: {error} (pass --allow-unstable to run it anyway)"
+        ) from None
 
 
 #: Joints the log's size is estimated for before the robot is loaded (the FR5's six).
@@ -262,7 +224,20 @@ def validate(
                     f"{list(safety.workspace_max)} m (safety.workspace_*)",
                     f"first waypoint outside: tick {window.start + k}, t = {window.t[k]:.3f} s",
                 )
-    return workpiece, path, warnings + unused_settings(config)
+    return workpiece, path, warnings + _doubtful(config) + unused_settings(config)
+
+
+def _doubtful(config: Config) -> list[str]:
+    """Warnings about settings that do something, but hardly what was meant."""
+    warnings = []
+    reach = config["path.length"] + config["path.lead_in"] + config["path.lead_out"]
+    factor, s = config["env.hard_spot_factor"], config["env.hard_spot_s"]
+    if factor != 1.0 and s - config["env.hard_spot_radius"] > reach:
+        warnings.append(
+            f"env.hard_spot_s = {s:g} m puts the hard spot beyond the first pass "
+            f"({reach:g} m long): the tool never meets it"
+        )
+    return warnings
 
 
 def _check_safety(config: Config) -> list[str]:
@@ -292,13 +267,22 @@ def _check_safety(config: Config) -> list[str]:
             f"< {landing:g} [N], half the set force setpoint.force = {force:g} N (the contact "
             "threshold must be below the force the landing presses to)",
         )
+    stale, dt = config["safety.stale_time"], config["sim.dt"]
+    if stale and stale < 2.0 * dt:
+        raise InvalidParameter(
+            "safety.stale_time",
+            stale,
+            f">= {2.0 * dt:g} [s], two ticks of sim.dt (or 0 for no check): a shorter time "
+            "cannot tell a frozen sensor from a steady force",
+        )
+    warnings = []
     limit = config["safety.force_limit"] or FORCE_LIMIT_RATIO * force
     if limit > sensor_range:
-        return [
+        warnings.append(
             f"the force limit {limit:g} N is above safety.sensor_range = {sensor_range:g} N: "
             "a reading beyond the range for two ticks trips it at the range"
-        ]
-    return []
+        )
+    return warnings
 
 
 def _check_timing(config: Config, path) -> None:

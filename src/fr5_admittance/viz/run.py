@@ -1,6 +1,6 @@
 """Polishing run to meshcat: the live view during a run, the HTML replay after it.
 
-The glue between an :class:`~fr5_admittance.sim.arm.ArmLoop` (or its saved log) and
+The glue between an :class:`~fr5_admittance.runner.Runner` (or its saved log) and
 :class:`~fr5_admittance.viz.scene.PolishScene`.
 
 Force error sign: ``force_error = force_measured - force_desired`` [N], so a positive error
@@ -134,7 +134,7 @@ def error_clim(arrays: Mapping[str, np.ndarray]) -> float | None:
 
 
 class LoopLiveView:
-    """``on_tick`` callback for :meth:`ArmLoop.run` that draws the run in meshcat as it goes.
+    """``on_tick`` callback for :meth:`Runner.run` that draws the run in meshcat as it goes.
 
     Args:
         scene: the scene (arm, workpiece, planned path already drawn).
@@ -178,7 +178,7 @@ def live_view_for(
     """Open a scene for ``loop`` (workpiece, planned path, arm) and return its ``on_tick``.
 
     Args:
-        loop: a built :class:`~fr5_admittance.sim.arm.ArmLoop`.
+        loop: a built :class:`~fr5_admittance.runner.Runner`.
         visualizer: a meshcat visualizer; ``None`` starts a local server and prints its URL
             on stderr.
         every_s: run time between two sent frames [s].
@@ -187,7 +187,7 @@ def live_view_for(
     vis = local_visualizer() if owned else visualizer
     scene = PolishScene(loop.robot, vis, tool_frame=loop.tool_frame)
     planned = planned_points(loop.path, MAX_PATH_POINTS)
-    scene.add_workpiece(*workpiece_mesh(loop.contact.surface, planned))
+    scene.add_workpiece(*workpiece_mesh(loop.workpiece.actual, planned))
     scene.add_planned_path(planned)
     scene.set_state(loop.q0)
     if owned:
@@ -224,11 +224,11 @@ def replay_loop(loop: Any, html_path: str | Path) -> Path:
     """Write the finished (or interrupted) run of ``loop`` as one self-contained HTML replay.
 
     Args:
-        loop: an :class:`~fr5_admittance.sim.arm.ArmLoop` that has run.
+        loop: an :class:`~fr5_admittance.runner.Runner` that has run.
         html_path: the HTML file to write; parent folders are created.
 
     Returns:
         The path written.
     """
     arrays = replay_arrays(loop.log.sampled(REPLAY_ROWS))
-    return replay_to_html(arrays, loop.robot, loop.contact.surface, html_path)
+    return replay_to_html(arrays, loop.robot, loop.workpiece.actual, html_path)

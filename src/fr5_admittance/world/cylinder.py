@@ -7,7 +7,10 @@ import math
 import numpy as np
 
 from .._checks import positive
+from ..config import setting
+from ..settings import positive_check
 from .plane import unit_direction
+from .registry import register_surface
 from .surface import Surface
 
 __all__ = ["CylinderSection"]
@@ -87,3 +90,24 @@ class CylinderSection(Surface):
         """Exact closest point (3,) [m] on the cylinder."""
         d, n_world = self.distance_and_normal(np.asarray(p_world, dtype=float))
         return np.asarray(p_world, dtype=float) - d * n_world
+
+
+def _cylinder(settings, T_world_part: np.ndarray) -> CylinderSection:
+    # axis along the part's x: passes along x run along the cylinder's length
+    return CylinderSection(settings["surface.radius"], (1.0, 0.0), True, T_world_part)
+
+
+register_surface(
+    "cylinder",
+    _cylinder,
+    [
+        setting(
+            "surface.radius",
+            0.3,
+            "m",
+            "radius of a cylinder surface (axis along part x)",
+            positive_check,
+        )
+    ],
+    doc="a convex cylinder section, axis along the part's x",
+)

@@ -8,6 +8,7 @@ import numpy as np
 
 from .._checks import finite, finite_array, in_range
 from ..errors import InvalidParameter
+from .registry import register_surface
 from .surface import Surface
 
 __all__ = ["InclinedPlane", "Plane", "unit_direction"]
@@ -109,3 +110,15 @@ class InclinedPlane(_LinearSurface):
             "angle", angle, -math.pi / 2, math.pi / 2, "rad", low_open=True, high_open=True
         )
         return cls(math.tan(angle), direction, T_world_part)
+
+
+def _plane(settings, T_world_part: np.ndarray) -> Plane:
+    return Plane(T_world_part)
+
+
+register_surface(
+    "plane",
+    _plane,
+    deviates=True,
+    doc="a plane: the part's xy plane (the paper's slope and sine deviate from it)",
+)

@@ -64,9 +64,14 @@ class PaperStiffness:
         self.period = positive("period", period, "s")
         self._omega = 2.0 * math.pi / self.period
 
-    def __call__(self, t: float, p_world: np.ndarray) -> float:
-        """Return the stiffness [N/m] at time ``t`` [s]."""
+    def __call__(self, t: float, p_world: np.ndarray | None = None) -> float:
+        """Return the stiffness [N/m] at time ``t`` [s] (anywhere on the part)."""
         return self.k0 + self.amplitude * math.sin(self._omega * t)
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        """Smallest and largest stiffness over time [N/m]."""
+        return self.k0 - self.amplitude, self.k0 + self.amplitude
 
 
 def as_stiffness(stiffness: Stiffness | float) -> Stiffness:

@@ -19,8 +19,9 @@ __all__ = [
     "Workpiece",
 ]
 
-# The paper's simulated surfaces as the 1-D model sees them in time (paper-notes.md section 3:
-# these values reproduce the reported AC errors of +-1.2 N and +-4 N with b = 125 N s/m).
+# The paper's simulated surfaces as the 1-D model sees them in time (not given in the paper:
+# these values reproduce its AC errors, b v = 1.25 N ~ +-1.2 N and b A omega = 3.9 N ~ +-4 N
+# with b = 125 N s/m).
 PAPER_SLOPE_RATE = 0.01  # [m/s] rise rate of the slope surface under the tool
 PAPER_SINE_AMPLITUDE = 0.01  # [m] amplitude of the sine surface
 PAPER_SINE_PERIOD = 2.0  # [s] period of the sine surface under the tool

@@ -9,12 +9,12 @@ import numpy as np
 from ..._checks import finite_array
 from ...robot import RobotModel
 from ..types import Bounds
-from .limit import COMFORT_PRIORITY, Limit
+from .limit import COMFORT_PRIORITY, JointLimit
 
 __all__ = ["AccelerationLimit"]
 
 
-class AccelerationLimit(Limit):
+class AccelerationLimit(JointLimit):
     """Box ``v_prev - a_max dt <= v <= v_prev + a_max dt``, stateful.
 
     ``v_prev`` is the velocity commanded in the previous period; the solve step records it

@@ -10,7 +10,7 @@ from ..._checks import in_range, non_negative
 from ...errors import LimitDefinitionError
 from ...robot import RobotModel
 from ..types import Bounds
-from .limit import Limit
+from .limit import JointLimit
 
 __all__ = ["ConfigurationLimit"]
 
@@ -18,7 +18,7 @@ __all__ = ["ConfigurationLimit"]
 DEFAULT_POSITION_GAIN = 0.5
 
 
-class ConfigurationLimit(Limit):
+class ConfigurationLimit(JointLimit):
     """Box ``gain (lower + margin - q) / dt <= v <= gain (upper - margin - q) / dt``.
 
     When a joint starts outside the shrunk range (inside the margin, or past the limit), the

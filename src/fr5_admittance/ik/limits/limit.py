@@ -1,11 +1,11 @@
-"""Base class of IK limits: a limit bounds the joint velocity ``v`` [rad/s] for this period.
+"""Base classes of IK limits: a limit bounds the joint velocity ``v`` [rad/s] for this period.
 
 A limit yields a box ``Bounds(lower, upper)`` on ``v`` and, where a box cannot say it (a
 Cartesian tool-speed limit, say), general rows ``Constraint(G, h, lower)``:
-``lower <= G v <= h``. The joint-subset bookkeeping every joint-space limit needs lives here,
-once. The IK's per-tick path asks limits to write into its own buffers
-(:meth:`Limit.write_bounds`, :meth:`Limit.write_rows`); the defaults go through
-:meth:`Limit.bounds` and :meth:`Limit.constraint`, so a new limit needs only those.
+``lower <= G v <= h``. :class:`Limit` is just that, plus optional in-place writers the IK's
+per-tick path uses (:meth:`Limit.write_bounds`, :meth:`Limit.write_rows`; the defaults go
+through :meth:`Limit.bounds` and :meth:`Limit.constraint`, so a new limit needs only those).
+:class:`JointLimit` adds, once, the joint-subset bookkeeping every joint-space limit needs.
 
 Boxes are intersected in order of :attr:`Limit.priority` (lower first). Safety limits
 (position, velocity) have priority 0 and always admit ``v = 0``, so their intersection is
@@ -24,7 +24,7 @@ from ...errors import InvalidParameter
 from ...robot import RobotModel
 from ..types import Bounds, Constraint
 
-__all__ = ["Limit", "joint_indices"]
+__all__ = ["JointLimit", "Limit", "joint_indices"]
 
 #: Priority of safety limits (position, velocity): they win when boxes cross.
 SAFETY_PRIORITY = 0
@@ -48,41 +48,26 @@ def joint_indices(robot: RobotModel, joints: Sequence[str] | None) -> np.ndarray
 
 
 class Limit:
-    """A bound on the joint velocity for one control period, over a subset of joints.
+    """A bound on the joint velocity ``v`` [rad/s] for one control period.
+
+    A limit says :meth:`bounds` (a box) and/or :meth:`constraint` (general rows); the two
+    writers (:meth:`write_bounds`, :meth:`write_rows`) are optional in-place versions of them
+    for the IK's per-tick path, and :meth:`record` / :meth:`reset` serve stateful limits.
 
     Args:
-        robot: the model the limit applies to (sizes and joint names).
-        joints: names of the joints it limits; all joints when ``None``.
+        robot: the model the limit applies to (its size).
 
     Attributes:
-        indices: velocity indices of the limited joints.
         priority: boxes are intersected in increasing priority; earlier ones win.
+        admits_rest: every box of this limit contains ``v = 0`` (safety limits): two such
+            boxes always overlap, so the IK intersects them with a plain max/min.
     """
 
     priority: int = SAFETY_PRIORITY
-    #: True when every box of this limit contains ``v = 0`` (safety limits): two such boxes
-    #: always overlap, so the IK intersects them with a plain max/min.
     admits_rest: bool = False
 
-    def __init__(self, robot: RobotModel, joints: Sequence[str] | None = None) -> None:
+    def __init__(self, robot: RobotModel) -> None:
         self.nv = robot.nv
-        self.indices = joint_indices(robot, joints)
-
-    @property
-    def indices(self) -> np.ndarray:
-        """Velocity indices of the limited joints (sorted)."""
-        return self._indices
-
-    @indices.setter
-    def indices(self, indices: np.ndarray) -> None:
-        self._indices = np.asarray(indices, dtype=int)
-        self._all = self._indices.size == self.nv  # sorted and unique: then it is 0..nv-1
-        self._full_lower = np.full(self.nv, -np.inf)
-        self._full_upper = np.full(self.nv, np.inf)
-
-    def _select(self, values: np.ndarray) -> np.ndarray:
-        """Return the entries of an ``nv`` vector for the limited joints (no copy if all)."""
-        return values if self._all else values[self._indices]
 
     @property
     def constraint_rows(self) -> int:
@@ -114,7 +99,7 @@ class Limit:
 
         The IK starts its intersection of boxes with the first limit's this way. Returns
         False (and writes nothing) when the limit has no box; ``+-inf`` becomes
-        ``+-unbounded``. Limits override it to skip the intermediate arrays of :meth:`bounds`.
+        ``+-unbounded``. A limit may override it to skip the arrays of :meth:`bounds`.
         """
         box = self.bounds(robot, dt)
         if box is None:
@@ -135,8 +120,8 @@ class Limit:
         """Write this limit's rows ``lower <= G v <= upper`` into the IK's buffers, in place.
 
         ``G`` is ``constraint_rows x nv``; a missing bound is written as ``-unbounded`` (or an
-        inactive constraint as zero rows that never bind). Limits override it to skip the
-        intermediate arrays of :meth:`constraint`.
+        inactive constraint as zero rows that never bind). A limit may override it to skip
+        the arrays of :meth:`constraint`.
         """
         block = self.constraint(robot, dt)
         if block.inactive:
@@ -156,6 +141,38 @@ class Limit:
 
     def reset(self) -> None:
         """Forget any state kept between periods."""
+
+
+class JointLimit(Limit):
+    """A limit on a subset of the joints: the bookkeeping every joint-space limit needs.
+
+    Args:
+        robot: the model the limit applies to (sizes and joint names).
+        joints: names of the joints it limits; all joints when ``None``.
+
+    Attributes:
+        indices: velocity indices of the limited joints.
+    """
+
+    def __init__(self, robot: RobotModel, joints: Sequence[str] | None = None) -> None:
+        super().__init__(robot)
+        self.indices = joint_indices(robot, joints)
+
+    @property
+    def indices(self) -> np.ndarray:
+        """Velocity indices of the limited joints (sorted)."""
+        return self._indices
+
+    @indices.setter
+    def indices(self, indices: np.ndarray) -> None:
+        self._indices = np.asarray(indices, dtype=int)
+        self._all = self._indices.size == self.nv  # sorted and unique: then it is 0..nv-1
+        self._full_lower = np.full(self.nv, -np.inf)
+        self._full_upper = np.full(self.nv, np.inf)
+
+    def _select(self, values: np.ndarray) -> np.ndarray:
+        """Return the entries of an ``nv`` vector for the limited joints (no copy if all)."""
+        return values if self._all else values[self._indices]
 
     def _box(self, lower: np.ndarray, upper: np.ndarray) -> Bounds:
         """Expand bounds on the limited joints to a full ``nv`` box (others unbounded).

@@ -9,12 +9,12 @@ import numpy as np
 from ..._checks import in_range
 from ...robot import RobotModel
 from ..types import Bounds
-from .limit import Limit
+from .limit import JointLimit
 
 __all__ = ["VelocityLimit"]
 
 
-class VelocityLimit(Limit):
+class VelocityLimit(JointLimit):
     """Box ``|v| <= scale * v_max`` with ``v_max`` the model's velocity limits [rad/s].
 
     Args:

@@ -16,10 +16,11 @@ class DampingTask(Task):
 
     Args:
         cost: a scalar or one value per joint (>= 0).
+        name: the task's name; ``"damping"`` by default.
     """
 
-    def __init__(self, cost: float | np.ndarray) -> None:
-        super().__init__()
+    def __init__(self, cost: float | np.ndarray, name: str | None = None) -> None:
+        super().__init__(name=name)
         self._cost = cost
         cost_vector("cost", cost, np.size(cost))  # validate now; sized per robot below
         self._squared = np.zeros(0)

@@ -40,6 +40,7 @@ class FrameTask(Task):
         gain: fraction of the error removed per control period, in (0, 1].
         lm_damping: Levenberg-Marquardt scale (>= 0): damping ``lm_damping * ||W e||^2``.
         damping: constant damping on ``v`` (>= 0) added to the LM term.
+        name: the task's name; ``"frame:" + frame`` by default.
     """
 
     def __init__(
@@ -50,9 +51,10 @@ class FrameTask(Task):
         gain: float = DEFAULT_GAIN,
         lm_damping: float = DEFAULT_LM_DAMPING,
         damping: float = DEFAULT_DAMPING,
+        name: str | None = None,
     ) -> None:
-        super().__init__(gain)
         self.frame = str(frame)
+        super().__init__(gain, name)
         self.weight = np.concatenate(
             [
                 cost_vector("position_cost", position_cost, 3),
@@ -69,6 +71,10 @@ class FrameTask(Task):
         self._data = None  # the model data the frame was last looked up in (add_to)
         self._dt = 0.0  # the period _rate_weight was made for (add_to)
         self._Wr = np.zeros(6)
+
+    def default_name(self) -> str:
+        """``"frame:" + frame``, e.g. ``"frame:tool_tip"``."""
+        return f"frame:{self.frame}"
 
     def set_target(self, T_world_target: pin.SE3, twist_target: np.ndarray | None = None) -> None:
         """Set the target pose and, optionally, its velocity for feed-forward.

@@ -19,6 +19,7 @@ class PostureTask(Task):
         cost: cost per radian of joint error [cost/rad]; a scalar or one value per joint.
         q_target: reference configuration [rad]; set it later with :meth:`set_target`.
         gain: fraction of the error removed per control period, in (0, 1].
+        name: the task's name; ``"posture"`` by default.
     """
 
     def __init__(
@@ -26,8 +27,9 @@ class PostureTask(Task):
         cost: float | np.ndarray,
         q_target: np.ndarray | None = None,
         gain: float = DEFAULT_GAIN,
+        name: str | None = None,
     ) -> None:
-        super().__init__(gain)
+        super().__init__(gain, name)
         self._cost = cost
         self.q_target: np.ndarray | None = None
         self._squared_weight = np.zeros(0)

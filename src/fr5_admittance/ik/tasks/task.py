@@ -36,10 +36,20 @@ class Task(abc.ABC):
 
     Args:
         gain: fraction of the error removed per control period, in (0, 1].
+        name: what the IK calls it (:meth:`DiffIK.task <fr5_admittance.ik.DiffIK.task>`);
+            each task class has a default.
+
+    Attributes:
+        name: the task's name.
     """
 
-    def __init__(self, gain: float = DEFAULT_GAIN) -> None:
+    def __init__(self, gain: float = DEFAULT_GAIN, name: str | None = None) -> None:
         self.gain = in_range("gain", gain, 0.0, 1.0, low_open=True)
+        self.name = name or self.default_name()
+
+    def default_name(self) -> str:
+        """The name of a task of this class when none is given (the class's, lower case)."""
+        return type(self).__name__.removesuffix("Task").lower()
 
     @abc.abstractmethod
     def objective(self, robot: RobotModel, dt: float) -> Objective:

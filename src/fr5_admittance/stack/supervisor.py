@@ -30,6 +30,7 @@ __all__ = [
     "EXIT_CODES",
     "RETRACT_STATUSES",
     "STATUSES",
+    "PassiveSupervisor",
     "SafetySettings",
     "Supervisor",
 ]
@@ -70,7 +71,7 @@ RETRACT_SPEED = 0.05
 RETRACT_DISTANCE = 0.02
 #: Horizon [s] over which the force limit looks ahead at the force's current rise; 0 = one
 #: tick more than the arm's own reaction (servo delay and lag, sensor delay and filter), which
-#: the scenario computes (sim/scenario.py).
+#: the scenario computes (``sim/setup.py``, ``reaction_time``).
 REACTION_TIME = 0.0
 #: Distance [m] between commanded and reached tool position beyond which the path is
 #: unreachable.
@@ -419,3 +420,51 @@ class Supervisor:
                 tick,
                 f"the IK is {1e3 * distance:.3g} mm behind the commanded tool pose",
             )
+
+
+class PassiveSupervisor:
+    """The supervisor of a run without safety checks (``safety.enabled = false``).
+
+    Same questions, answers that never intervene: readings pass, nothing trips, the
+    correction is not clamped. The loop asks it exactly as it asks :class:`Supervisor`.
+    """
+
+    settings = SafetySettings()
+    force_limit = None
+    status = "completed"
+    reason = ""
+    tick = None
+    reapproach = False
+    tripped = False
+
+    def reset(self) -> None:
+        """Nothing to forget."""
+
+    def trip(self, status: str, tick: int, reason: str) -> None:
+        """A run without a supervisor cannot end early: the error is raised instead."""
+        raise RuntimeError(f"{status} at tick {tick}: {reason} (safety.enabled is false)")
+
+    def reading(self, tick: int, wrench: np.ndarray, force: float) -> float:
+        """Every reading is used as it is."""
+        return force
+
+    def force(self, tick: int, force: float) -> None:
+        """No force limit."""
+
+    def workspace(self, tick: int, p_tip: object) -> None:
+        """No workspace box."""
+
+    def contact(self, force: float, desired: float, setpoint: float) -> bool:
+        """No soft landing: never a touch-down to restart from."""
+        return False
+
+    def correction(self, e: float, e_prev: float) -> float:
+        """No clamp."""
+        return e
+
+    def tracking(self, tick: int, distance: float) -> None:
+        """No tracking check."""
+
+    def verdict(self, tick: int, force: float) -> str:
+        """No judgement of the contact: a run that ran to its end is completed."""
+        return self.status

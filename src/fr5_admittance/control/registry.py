@@ -1,0 +1,172 @@
+"""The force controllers by name: ``controller.kind`` and ``--controller`` pick one here.
+
+Each controller registers a name, a factory ``factory(settings, dt) -> ForceController``
+(``settings`` maps dotted setting names to values, e.g. ``settings["controller.b"]``), the
+settings it reads (they join every scenario's schema), and, where a theory exists, a
+stability check run before any simulation. Any registered controller can be preceded by the
+tracking differentiator: ``"TD+" + name`` shapes its setpoint (settings ``td.*``).
+
+Registering from outside the package::
+
+    from fr5_admittance import register_controller
+    register_controller("PI", lambda settings, dt: MyPI(settings["controller.kp"], dt),
+                        settings=[Setting("controller.kp", 1e-4, unit="m/(N s)", ...)])
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from ..config import Setting
+from ..errors import ConfigError, InvalidParameter
+from ..registry import Registry
+from .controller import ForceController
+
+__all__ = [
+    "CONTROLLERS",
+    "TD_PREFIX",
+    "ControllerEntry",
+    "build_controller",
+    "check_controller",
+    "controller_kinds",
+    "controller_settings",
+    "register_controller",
+    "register_shaper",
+]
+
+#: The prefix that puts the tracking differentiator in front of a controller.
+TD_PREFIX = "TD+"
+
+#: ``stability(settings, dt, (k_e_min, k_e_max), changed, dt_key)``: raise
+#: ``UnstableSettings`` naming the setting at fault (``changed``: the setting names the user
+#: set, named first; ``dt_key``: the setting that holds ``dt``, e.g. ``"sim.dt"``).
+StabilityCheck = Callable[..., None]
+Factory = Callable[[Mapping[str, Any], float], ForceController]
+
+
+@dataclass(frozen=True)
+class ControllerEntry:
+    """One registered controller.
+
+    Attributes:
+        name: its ``controller.kind``.
+        factory: ``factory(settings, dt) -> ForceController`` (a fresh controller).
+        settings: the settings it reads (added to every scenario's schema).
+        stability: its stability check, or ``None`` if no theory is known.
+        doc: one line saying what it is (for ``--help``).
+    """
+
+    name: str
+    factory: Factory
+    settings: tuple[Setting, ...] = ()
+    stability: StabilityCheck | None = None
+    doc: str = ""
+
+
+CONTROLLERS: Registry[ControllerEntry] = Registry(
+    "controller", "controller.kind", "fr5_admittance.control"
+)
+#: The setpoint shaper: ``(wrap(settings, dt, controller) -> ForceController, settings)``.
+_SHAPER: dict[str, Any] = {}
+
+
+def register_controller(
+    name: str,
+    factory: Factory,
+    settings: Iterable[Setting] = (),
+    stability: StabilityCheck | None = None,
+    doc: str = "",
+    replace: bool = False,
+) -> ControllerEntry:
+    """Register a force controller under ``name`` (see the module doc); return its entry."""
+    if not callable(factory):
+        raise ConfigError(f"controller {name!r}: factory {factory!r} is not callable")
+    entry = ControllerEntry(name, factory, tuple(settings), stability, doc)
+    return CONTROLLERS.register(name, entry, replace)
+
+
+def register_shaper(wrap: Callable[..., ForceController], settings: Iterable[Setting]) -> None:
+    """Register the setpoint shaper that ``TD+`` puts in front of a controller."""
+    _SHAPER.update(wrap=wrap, settings=tuple(settings))
+
+
+def controller_kinds() -> tuple[str, ...]:
+    """Return every selectable kind: each registered name, then each with ``TD+`` before it."""
+    names = CONTROLLERS.names()
+    return names + tuple(TD_PREFIX + n for n in names)
+
+
+def _entry(kind: str) -> tuple[ControllerEntry, bool]:
+    shaped = kind.startswith(TD_PREFIX)
+    name = kind.removeprefix(TD_PREFIX) if shaped else kind
+    if name not in CONTROLLERS:
+        kinds = controller_kinds()
+        CONTROLLERS.get(name if name in kinds else kind)  # raises, listing the names
+        raise ConfigError(f"controller.kind = {kind!r} is not allowed")  # pragma: no cover
+    return CONTROLLERS.get(name), shaped
+
+
+def build_controller(kind: str, settings: Mapping[str, Any], dt: float) -> ForceController:
+    """Return a fresh controller of ``kind`` (``"TD+"`` prefix allowed) for the settings.
+
+    Raises:
+        InvalidParameter: a setting the controller refuses, named as the scenario's setting
+            (``controller.sigma``, ``td.r0``, ``sim.dt``) even where its constructor names
+            its own argument.
+    """
+    entry, shaped = _entry(kind)
+    try:
+        controller = entry.factory(settings, dt)
+        if shaped:
+            controller = _SHAPER["wrap"](settings, dt, controller)
+    except InvalidParameter as error:
+        if "." in error.name:
+            raise
+        prefix = "td." if error.name in ("r0", "h0", "r0_unit") else "controller."
+        name = "sim.dt" if error.name == "dt" else prefix + error.name
+        raise InvalidParameter(name, error.value, error.allowed, error.hint) from None
+    return controller
+
+
+def check_controller(
+    kind: str,
+    settings: Mapping[str, Any],
+    dt: float,
+    stiffness: tuple[float, float],
+    changed: Iterable[str] = (),
+    dt_key: str = "sim.dt",
+) -> bool:
+    """Run ``kind``'s stability check, if it has one; return whether one ran.
+
+    The TD does not change a loop's stability (it shapes the setpoint only), so ``TD+X`` is
+    checked as ``X``.
+
+    Args:
+        kind: the controller kind.
+        settings: the run's settings.
+        dt: the control period [s].
+        stiffness: smallest and largest contact stiffness the run can meet [N/m].
+        changed: the setting names the user set (the message names those first).
+        dt_key: the setting that holds ``dt``.
+
+    Raises:
+        UnstableSettings: the check found the loop unstable (naming the setting at fault).
+    """
+    entry, _ = _entry(kind)
+    if entry.stability is None:
+        return False
+    entry.stability(settings, dt, stiffness, tuple(changed), dt_key)
+    return True
+
+
+def controller_settings() -> list[Setting]:
+    """Return the settings of every registered controller and of the shaper (no repeats)."""
+    seen: dict[str, Setting] = {}
+    for entry in CONTROLLERS:
+        for setting in entry.settings:
+            seen.setdefault(setting.key, setting)
+    for setting in _SHAPER.get("settings", ()):
+        seen.setdefault(setting.key, setting)
+    return list(seen.values())

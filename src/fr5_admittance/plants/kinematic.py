@@ -1,0 +1,160 @@
+"""The kinematic plant: the servo model, FK of the actual joints, a spring contact, a sensor.
+
+The world the controller was designed on: the joints follow the command through a servo
+model (ideal, or a first-order lag, with a transport delay); the tool tip of the actual
+joints meets the real surface through a unilateral spring with damping and friction; the
+contact's wrench, carried to the sensor, is read by the F/T sensor model (noise, bias, drift,
+delay, low-pass). Its truth is the spring's force and the actual tip.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..robot import RobotModel
+from ..sim.sensor import ForceTorqueSensor
+from ..sim.servo import JointServo
+from ..world import HardSpot, PaperStiffness, SpringContact, wrench_about
+from .plant import Observation, Truth
+from .registry import register_plant
+
+__all__ = ["KinematicPlant", "contact_from", "sensor_from", "servo_from"]
+
+
+class KinematicPlant:
+    """Servo, kinematics, spring contact and F/T sensor (see the module doc).
+
+    Args:
+        robot: the arm's model (the plant keeps its own kinematics data).
+        contact: the spring contact on the real surface.
+        sensor: the F/T sensor model (``sensor.corrupt`` injects faults).
+        servo: the joint servo model.
+        dt: control period [s].
+        tool_frame: the frame of the tool tip (where the contact acts).
+        sensor_frame: the frame of the F/T sensor.
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        contact: SpringContact,
+        sensor: ForceTorqueSensor,
+        servo: JointServo,
+        dt: float,
+        tool_frame: str = "tool_tip",
+        sensor_frame: str = "ft_sensor",
+    ) -> None:
+        self.robot, self.contact, self.sensor, self.servo = robot, contact, sensor, servo
+        self.dt = dt
+        self._model = robot.model
+        self._data = robot.model.createData()
+        self._tool_id = robot.frame_id(tool_frame)
+        self._sensor_id = robot.frame_id(sensor_frame)
+        self.truth: Truth | None = None
+        self._k = 0
+
+    def _frames(self, q: np.ndarray) -> None:
+        pin.forwardKinematics(self._model, self._data, q)
+        pin.updateFramePlacement(self._model, self._data, self._tool_id)
+        pin.updateFramePlacement(self._model, self._data, self._sensor_id)
+
+    def reset(self, q0: np.ndarray) -> Observation:
+        """Put the joints at rest at ``q0`` [rad]; return the reading at time 0."""
+        self.servo.reset(q0)
+        self.sensor.reset()
+        self._q = np.array(q0, dtype=float)
+        self._k = 0
+        self._frames(self._q)
+        # live views into the kinematics data: every FK refreshes them
+        tool, sensor = self._data.oMf[self._tool_id], self._data.oMf[self._sensor_id]
+        self._p_tip, self._R_tool = tool.translation, tool.rotation
+        self._p_sensor, self._R_sensor = sensor.translation, sensor.rotation
+        self._previous = self._p_tip.tolist()
+        return self._observe()
+
+    def step(self, q_cmd: np.ndarray) -> Observation:
+        """Send ``q_cmd`` [rad] to the servo for one period; return the next reading."""
+        self._q = self.servo.step(q_cmd)
+        self._k += 1
+        return self._observe()
+
+    def _observe(self) -> Observation:
+        t = self._k * self.dt
+        self._frames(self._q)
+        x, y, z = tip = self._p_tip.tolist()
+        px, py, pz = self._previous
+        inv_dt = 1.0 / self.dt
+        v_tip = ((x - px) * inv_dt, (y - py) * inv_dt, (z - pz) * inv_dt)
+        self._previous = tip
+        state = self.contact.wrench(t, self._p_tip, v_tip)
+        wrench = wrench_about(state.force_world, tip, self._p_sensor)
+        reading = self.sensor.measure(wrench, self._R_sensor)
+        (_, _, zx), (_, _, zy), (_, _, zz) = self._R_tool.tolist()
+        along_tool = -(wrench[0] * zx + wrench[1] * zy + wrench[2] * zz)
+        self.truth = Truth(state.force_world, state.normal_force, along_tool, state.stiffness, tip)
+        return Observation(t, self._q, reading)
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+def contact_from(settings: Mapping[str, Any], workpiece) -> SpringContact:
+    """Return the spring contact of the settings on the workpiece's real surface."""
+    stiffness = PaperStiffness(
+        settings["env.stiffness"],
+        settings["env.stiffness_amplitude"],
+        settings["env.stiffness_period"],
+    )
+    if settings["env.hard_spot_factor"] != 1.0:
+        stiffness = HardSpot(
+            stiffness,
+            (settings["env.hard_spot_s"], 0.0),
+            settings["env.hard_spot_radius"],
+            settings["env.hard_spot_factor"],
+            workpiece.nominal.T_world_part,
+        )
+    return SpringContact(
+        workpiece.actual, stiffness, settings["env.damping"], settings["env.friction"]
+    )
+
+
+def sensor_from(settings: Mapping[str, Any]) -> ForceTorqueSensor:
+    """Return the F/T sensor model of the settings (``sensor.*``, ``sim.seed``)."""
+    bias = np.zeros(6)
+    bias[2] = -settings["sensor.bias"]  # a positive bias reads as extra pressing force (-F_z)
+    return ForceTorqueSensor(
+        settings["sim.dt"],
+        noise_std_force=settings["sensor.noise_std"],
+        bias=bias,
+        delay_ticks=settings["sensor.delay_ticks"],
+        cutoff_hz=settings["sensor.cutoff_hz"] or None,
+        seed=settings["sim.seed"],
+    )
+
+
+def servo_from(settings: Mapping[str, Any], q0: np.ndarray) -> JointServo:
+    """Return the joint servo model of the settings (``servo.*``), at rest at ``q0``."""
+    return JointServo(
+        settings["sim.dt"],
+        q0,
+        settings["servo.kind"],
+        settings["servo.tau"] or None,
+        settings["servo.delay_ticks"],
+    )
+
+
+def _build(settings: Mapping[str, Any], robot: RobotModel, workpiece) -> KinematicPlant:
+    return KinematicPlant(
+        robot,
+        contact_from(settings, workpiece),
+        sensor_from(settings),
+        servo_from(settings, robot.home),
+        settings["sim.dt"],
+    )
+
+
+register_plant("kinematic", _build, doc="kinematic arm, servo model, spring contact, F/T model")

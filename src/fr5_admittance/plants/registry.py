@@ -1,0 +1,58 @@
+"""The plants by name: ``plant.kind`` (and ``--plant``) picks one here.
+
+Each plant registers a name, a builder ``builder(settings, robot, workpiece) -> Plant`` (the
+run's settings, the arm's kinematic model, the nominal and actual part) and the settings it
+reads. Adding a plant is one new module in this package.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from ..config import Setting
+from ..registry import Registry
+from .plant import Plant
+
+__all__ = ["PLANTS", "PlantEntry", "plant_settings", "register_plant"]
+
+
+@dataclass(frozen=True)
+class PlantEntry:
+    """One registered plant.
+
+    Attributes:
+        name: its ``plant.kind``.
+        builder: ``builder(settings, robot, workpiece) -> Plant``.
+        settings: the settings it reads (beyond the shared contact, sensor and servo ones).
+        doc: one line saying what it is.
+    """
+
+    name: str
+    builder: Callable[[Mapping[str, Any], Any, Any], Plant]
+    settings: tuple[Setting, ...] = ()
+    doc: str = ""
+
+
+PLANTS: Registry[PlantEntry] = Registry("plant", "plant.kind", "fr5_admittance.plants")
+
+
+def register_plant(
+    name: str,
+    builder: Callable[[Mapping[str, Any], Any, Any], Plant],
+    settings: Iterable[Setting] = (),
+    doc: str = "",
+    replace: bool = False,
+) -> PlantEntry:
+    """Register a plant under ``name`` (see the module doc); return its entry."""
+    return PLANTS.register(name, PlantEntry(name, builder, tuple(settings), doc), replace)
+
+
+def plant_settings() -> list[Setting]:
+    """Return the settings of every registered plant (no repeats)."""
+    seen: dict[str, Setting] = {}
+    for entry in PLANTS:
+        for setting in entry.settings:
+            seen.setdefault(setting.key, setting)
+    return list(seen.values())

@@ -1,0 +1,161 @@
+"""The runner: one controller stack on one plant, tick after tick, into one log.
+
+:class:`Runner` is all a run is: the plant is reset to the start joints, then each tick the
+stack turns the plant's observation into a joint command and the plant answers with the next
+observation; the log keeps the stack's record and the plant's truth side by side, and the
+metrics accumulate as the log fills. The stack never sees the plant, nor the plant the stack.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from .analysis.run_metrics import DEFAULT_STEADY_WINDOW, FORCE_METRIC_PHASES, RunMetrics
+from .planning import Phase
+from .plants.plant import TRUTH_CHANNELS, Plant
+from .sim.log import MEMORY_TICKS, TickLog
+from .stack.record import stack_channels
+
+if TYPE_CHECKING:  # the stack needs Pinocchio; a settings check needs only the channels
+    from .stack.stack import ControllerStack
+
+__all__ = ["Runner", "log_channels"]
+
+
+def log_channels(nv: int) -> dict[str, tuple[tuple[int, ...], str]]:
+    """Return a run's log channels: the stack's record (``nv`` joints), then the truth."""
+    return {**stack_channels(nv), **TRUTH_CHANNELS}
+
+
+class Runner:
+    """A controller stack driving a plant (see the module doc).
+
+    Args:
+        stack: the controller stack.
+        plant: the plant it drives.
+        steady_window: final window of the pressing phases for the band and RMS [s].
+        workpiece: the part (nominal and actual surface), for views and replays.
+
+    Attributes:
+        log: the run's log (opened by :meth:`open_log`, or by :meth:`run` if not).
+        metrics: the run's metrics, accumulated as the log fills.
+        warnings: settings that had no effect or a doubtful one (set by the builder).
+    """
+
+    def __init__(
+        self,
+        stack: ControllerStack,
+        plant: Plant,
+        steady_window: float = DEFAULT_STEADY_WINDOW,
+        workpiece=None,
+    ) -> None:
+        self.stack, self.plant = stack, plant
+        self.steady_window = steady_window
+        self.workpiece = workpiece
+        self.ticks = len(stack.path)
+        self.channels = log_channels(stack.robot.nv)
+        self.metrics: RunMetrics | None = None
+        self.log: TickLog | None = None
+        self.warnings: list[str] = []
+        if self.ticks <= MEMORY_TICKS:
+            self.open_log()
+
+    # what the stack and the plant hold, by the names a reader of a run looks for
+    dt = property(lambda self: self.stack.dt)
+    path = property(lambda self: self.stack.path)
+    robot = property(lambda self: self.stack.robot)
+    force = property(lambda self: self.stack.force)
+    q0 = property(lambda self: self.stack.q0)
+    tool_frame = property(lambda self: self.stack.tool_frame)
+
+    @property
+    def supervisor(self):
+        """The stack's safety supervisor, or ``None`` if it runs without one."""
+        return self.stack.supervisor if self.stack.supervised else None
+
+    def open_log(
+        self,
+        spool_dir: str | Path | None = None,
+        every: int = 1,
+        memory_ticks: int = MEMORY_TICKS,
+    ) -> TickLog:
+        """Start a fresh log (and metrics) for the next run; return it.
+
+        Args:
+            spool_dir: folder for the chunks of a log too long for memory.
+            every: keep one tick in ``every`` in the log (the metrics see every tick).
+            memory_ticks: rows the log holds in memory before it streams to ``spool_dir``.
+        """
+        pressing = [span for span in self.path.phase_spans() if span[0] in FORCE_METRIC_PHASES]
+        end = pressing[-1][2] - 1 if pressing else 0
+        limits = self.robot.limits
+        self.metrics = RunMetrics(
+            self.force,
+            tuple(int(p) for p in FORCE_METRIC_PHASES),
+            int(Phase.POLISH),
+            end * self.dt,
+            self.steady_window,
+            limits.lower,
+            limits.upper,
+            limits.velocity,
+        )
+        self.log = TickLog(
+            self.ticks,
+            self.channels,
+            every=every,
+            memory_ticks=memory_ticks,
+            spool_dir=spool_dir,
+            on_block=self.metrics.add,
+        )
+        return self.log
+
+    def run(
+        self,
+        progress: Callable[[int, int], None] | None = None,
+        on_tick: Callable[[int, TickLog], None] | None = None,
+    ) -> TickLog:
+        """Run every tick of the path; return the log (the ticks run so far if interrupted).
+
+        Args:
+            progress: called as ``progress(tick, ticks)`` about every 1 % of the run.
+            on_tick: called as ``on_tick(tick, log)`` after each tick (a live view; the tick's
+                values are ``log.latest()``).
+        """
+        if self.log is None or self.log.ticks:
+            self.open_log()
+        stack, plant, log, ticks = self.stack, self.plant, self.log, self.ticks
+        every = max(1, ticks // 100)
+        log.meta.update(status="completed")
+        stack.reset()
+        observation = plant.reset(stack.q0)
+        command = None
+        for k in range(ticks):
+            if k:
+                observation = plant.step(command)
+            command = stack.step(observation)
+            log.append(stack.record + plant.truth)
+            if stack.supervisor.tripped:
+                self._record_status()
+            if on_tick is not None:
+                on_tick(k, log)
+            if progress is not None and k % every == 0:
+                progress(k, ticks)
+            if stack.done:
+                break
+        else:
+            stack.finish()  # every tick ran: judge the contact itself
+            self._record_status()
+        log.flush()  # the metrics see every tick run
+        return log
+
+    def _record_status(self) -> None:
+        sup = self.stack.supervisor
+        if sup.tripped:
+            self.log.meta.update(
+                status=sup.status,
+                status_tick=sup.tick,
+                status_time_s=sup.tick * self.dt,
+                reason=sup.reason,
+            )

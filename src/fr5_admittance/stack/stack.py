@@ -1,0 +1,295 @@
+"""The controller stack: one object, one tick ``step(observation) -> joint command``.
+
+It never knows what it drives: it reads an :class:`~fr5_admittance.plants.plant.Observation`
+(time, measured joints, F/T wrench in the sensor frame) and returns the joints to command,
+whether a kinematic model, a physics engine or the real FR5 answers. A tick is six stages,
+in the order the data flows:
+
+1. :meth:`~ControllerStack.sense`: the tool tip of the measured joints (for the supervisor
+   and the log) and the pressing force along the tool axis;
+2. :meth:`~ControllerStack.supervise`: the supervisor (a policy object) judges the reading
+   (a bad one is replaced by the last good one), the force limit and the workspace box;
+3. :meth:`~ControllerStack.control_force`: the force controller's correction ``e`` along the
+   planned surface's outward normal (the supervisor clamps it and, at touch-down, the
+   controller restarts its setpoint shaping); while retracting after an abort, the lift;
+4. :meth:`~ControllerStack.target`: the commanded tool pose, the next path pose shifted by
+   ``e`` along the outward normal;
+5. :meth:`~ControllerStack.solve`: QP differential IK from the commanded joints;
+6. :meth:`~ControllerStack.realise`: anti-windup, the correction the command really realises
+   is read back from its kinematics and, when a limit or a clamp held the arm back, the
+   controller is told; the IK's tracking is checked.
+
+IK runs on the commanded joints, as a real ServoJ stream does: the servo lag belongs to the
+plant the force loop sees, not to the IK. Each tick leaves its :class:`~.record.StackRecord`
+in :attr:`ControllerStack.record`; :attr:`ControllerStack.done` says the run should stop
+(after an abort and its retract, or every backend failing).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from ..control.controller import ForceController
+from ..errors import NoSolutionFound
+from ..ik import DiffIK, FrameTask
+from ..planning import Phase
+from ..planning.path import PolishingPath
+from ..robot import RobotModel
+from .record import (
+    SAFETY_CLAMPED,
+    SAFETY_HELD_READING,
+    SAFETY_REAPPROACH,
+    SAFETY_RETRACT,
+    StackRecord,
+)
+from .supervisor import RETRACT_STATUSES, PassiveSupervisor, Supervisor
+from .targets import PathTargets
+
+__all__ = ["WINDUP_TOLERANCE", "ControllerStack"]
+
+#: A commanded correction that the IK realises to within this distance [m] is taken as
+#: realised; beyond it a limit is holding the arm back and the controller is told.
+WINDUP_TOLERANCE = 1e-4
+
+
+class ControllerStack:
+    """Path, force controller, supervisor and IK as one tick (see the module doc).
+
+    Args:
+        robot: the kinematics of the commanded joints (the IK's model).
+        path: the planned tool path.
+        controller: the force controller.
+        ik: the differential IK (its tasks include ``frame_task``).
+        frame_task: the IK's tool task, whose target the stack moves.
+        force: the set pressing force of the in-contact phases [N].
+        q0: the joints at the start [rad].
+        dt: control period [s].
+        supervisor: the safety supervisor; ``None`` runs with a passive one.
+        tool_frame: the frame of the tool tip.
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        path: PolishingPath,
+        controller: ForceController,
+        ik: DiffIK,
+        frame_task: FrameTask,
+        force: float,
+        q0: np.ndarray,
+        dt: float,
+        supervisor: Supervisor | None = None,
+        tool_frame: str = "tool_tip",
+    ) -> None:
+        self.robot, self.path, self.controller = robot, path, controller
+        self.ik, self.frame_task, self.force = ik, frame_task, force
+        self.q0, self.dt = np.array(q0, dtype=float), dt
+        self.supervised = supervisor is not None
+        self.supervisor = supervisor if supervisor is not None else PassiveSupervisor()
+        self.tool_frame = tool_frame
+        self._tool_id = robot.frame_id(tool_frame)
+        self._measured = robot.model.createData()  # kinematics of the measured joints
+        self.reset()
+
+    def reset(self) -> None:
+        """Start a run at ``q0``: controller, supervisor and IK at rest, the first target.
+
+        The IK's backends start cold and its step count at 0, as on a fresh build.
+        """
+        self.controller.reset()
+        self.supervisor.reset()
+        self.ik.reset()
+        self.tick = 0
+        self.q_cmd = self.q0.copy()
+        self.robot.update(self.q_cmd)
+        # a live view into the IK's kinematics (pinocchio hands out its own memory): every
+        # robot.update() refreshes it; re-fetched here, as update() may rebuild the data
+        self._p_cmd = self.robot.data.oMf[self._tool_id].translation
+        self._q_cmd_floats = self.q_cmd.tolist()
+        self.targets = PathTargets(self.path, self.force)
+        T = self.targets
+        self.frame_task.set_target(pin.SE3(T.R_world_tool[0], np.array(T.p_world[0])))
+        self.e_prev = 0.0
+        self.retract: tuple | None = None  # (point, normal, orientation, correction) held
+        self.lift = 0.0
+        self._retract_step = self.supervisor.settings.retract_speed * self.dt
+        self._v_zero = np.zeros(self.robot.nv)
+        self.done = False
+        self.record: StackRecord | None = None
+
+    # --- the tick ------------------------------------------------------------------------
+
+    def step(self, observation) -> np.ndarray:
+        """Run one tick on ``observation``; return the joint command [rad] to send."""
+        k = self.tick
+        if k == self.targets.next_refill:
+            self.targets.refill(k)
+        tip, f_raw = self.sense(observation)
+        f, flags = self.supervise(k, observation.wrench, f_raw, tip)
+        e, f_desired, phase, target, flags = self.control_force(k, f, flags)
+        command = self.target(e, target)
+        result, ik_us = self.solve(k)
+        e_realised = self.realise(k, e, target, command, result, flags)
+        i = k - self.targets.base
+        self.record = StackRecord(
+            t=k * self.dt,
+            phase=phase,
+            force_desired=f_desired,
+            force_setpoint=self.controller.setpoint,
+            force_measured=f,
+            force_raw=f_raw,
+            correction=e,
+            correction_realised=e_realised,
+            p_tip=tip,
+            p_tip_planned=self.targets.p_world[i],
+            n_planned=self.targets.n_out[i],
+            q=observation.q,
+            q_cmd=self.q_cmd,
+            v_cmd=self._v_zero if result is None else result.v,
+            ik_us=ik_us,
+            safety=flags,
+        )
+        self._decide(result, target)
+        self.tick = k + 1
+        return self.q_cmd
+
+    def sense(self, observation) -> tuple[list[float], float]:
+        """Return the tool tip of the measured joints [m] and the pressing force [N].
+
+        The tip comes from the IK's own kinematics when the measured joints are the last
+        command (an ideal servo: no second FK), else from an FK of its own. The pressing
+        force is ``-Fz`` in the sensor frame, whose z is the tool's.
+        """
+        q = observation.q
+        if q.tolist() == self._q_cmd_floats:
+            tip = self._p_cmd.tolist()
+        else:
+            model, data = self.robot.model, self._measured
+            pin.forwardKinematics(model, data, q)
+            pin.updateFramePlacement(model, data, self._tool_id)
+            tip = data.oMf[self._tool_id].translation.tolist()
+        return tip, -observation.wrench.item(2)
+
+    def supervise(
+        self, k: int, wrench: np.ndarray, f_raw: float, tip: list[float]
+    ) -> tuple[float, int]:
+        """Ask the supervisor about the reading, the force limit and the workspace.
+
+        Returns the force the controller is to use and the tick's safety flags; an abort that
+        calls for a retract starts it here (from the next target, along its normal).
+        """
+        sup = self.supervisor
+        flags = 0
+        f = sup.reading(k, wrench, f_raw)
+        if f is not f_raw:
+            flags |= SAFETY_HELD_READING
+        if self.retract is None:
+            sup.force(k, f)
+            sup.workspace(k, tip)
+            if sup.status in RETRACT_STATUSES:
+                self._begin_retract(k, self.e_prev)
+        return f, flags
+
+    def control_force(self, k: int, f: float, flags: int) -> tuple:
+        """Return ``(e, f_desired, phase, target, flags)``: the correction [m] and its target.
+
+        The target is the next tick's path point, outward normal and orientation; while
+        retracting, the held ones and a correction growing at the retract speed.
+        """
+        T, i = self.targets, k - self.targets.base
+        j = min(k + 1, self.path.ticks - 1) - T.base  # the next tick's target
+        if self.retract is not None:
+            point, normal, R, e_hold = self.retract
+            limit = self.supervisor.settings.retract_distance
+            self.lift = min(self.lift + self._retract_step, limit)
+            flags |= SAFETY_RETRACT
+            return e_hold + self.lift, 0.0, int(Phase.RETRACT), (point, normal, R), flags
+        sup, controller = self.supervisor, self.controller
+        f_desired = T.force_desired[i]
+        e = controller.step(f_desired, f)
+        if sup.contact(f, f_desired, controller.setpoint):
+            controller.restart(f)  # touch-down: the contact builds along a ramp, not a step
+        if sup.reapproach:
+            flags |= SAFETY_REAPPROACH
+        e_safe = sup.correction(e, self.e_prev)
+        if e_safe != e:
+            flags |= SAFETY_CLAMPED
+            e = e_safe
+        return e, f_desired, T.phase[i], (T.p_world[j], T.n_out[j], T.R_world_tool[j]), flags
+
+    def target(self, e: float, target: tuple) -> tuple[float, float, float]:
+        """Move the tool task's target: the point shifted by ``e`` along the normal; return it."""
+        (px, py, pz), (nx, ny, nz), R = target
+        command = (px + e * nx, py + e * ny, pz + e * nz)
+        self.frame_task.move_target(R, np.array(command))
+        return command
+
+    def solve(self, k: int):
+        """Run the IK from the commanded joints; return ``(result or None, time [us])``.
+
+        Every backend failing is a ``solver_failure`` (the last command is held, a safe
+        stop); without a supervisor the error is raised.
+        """
+        start = time.perf_counter()
+        try:
+            result = self.ik.step()
+        except NoSolutionFound as error:
+            if not self.supervised:
+                raise
+            self.supervisor.trip("solver_failure", k, str(error))
+            result = None
+        ik_us = 1e6 * (time.perf_counter() - start)
+        if result is not None:
+            self.q_cmd = self.q_cmd + result.dq
+            self.robot.update(self.q_cmd)
+            self._q_cmd_floats = self.q_cmd.tolist()
+        return result, ik_us
+
+    def realise(self, k: int, e: float, target: tuple, command: tuple, result, flags: int):
+        """Anti-windup on the correction realised; return it [m].
+
+        Against the controller's own correction, not the (maybe clamped) command: a safety
+        clamp holds the arm back just as a joint limit does, and is fed back on every tick it
+        acts (its per-tick shortfall can be far below the tolerance, which only keeps the
+        IK's own tiny residuals from disturbing the controller).
+        """
+        (px, py, pz), (nx, ny, nz), _ = target
+        cx, cy, cz = self._p_cmd.tolist()
+        e_realised = (cx - px) * nx + (cy - py) * ny + (cz - pz) * nz
+        if self.retract is not None:
+            return e_realised
+        controller = self.controller
+        if flags & SAFETY_CLAMPED or abs(e_realised - controller.e) > WINDUP_TOLERANCE:
+            controller.realised(e_realised)
+        self.e_prev = e_realised
+        if result is not None:
+            gx, gy, gz = cx - command[0], cy - command[1], cz - command[2]
+            self.supervisor.tracking(k, math.sqrt(gx * gx + gy * gy + gz * gz))
+        return e_realised
+
+    # --- how a run ends ------------------------------------------------------------------
+
+    def _begin_retract(self, k: int, e_hold: float) -> None:
+        T = self.targets
+        j = min(k + 1, self.path.ticks - 1) - T.base
+        self.retract = (T.p_world[j], T.n_out[j], T.R_world_tool[j], e_hold)
+
+    def _decide(self, result, target: tuple) -> None:
+        """After a trip: retract (the statuses that call for it), then stop."""
+        sup = self.supervisor
+        if not sup.tripped:
+            return
+        if self.retract is None and sup.status in RETRACT_STATUSES and result is not None:
+            # tripped after the force stage (a search that found no part): retract from the
+            # next tick on, from this tick's target
+            self.retract = (*target, self.e_prev)
+        elif self.retract is None or self.lift >= sup.settings.retract_distance or result is None:
+            self.done = True
+
+    def finish(self) -> str:
+        """Judge a run that ran every tick of its path (the contact itself); return its status."""
+        return self.supervisor.verdict(self.path.ticks - 1, self.force)
