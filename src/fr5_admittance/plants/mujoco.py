@@ -20,7 +20,7 @@ What is simulated (the model is built by :mod:`.mujoco_model`):
   :data:`~.mujoco_model.FAST_POLE_RATIO` (10) times the slow one, placed so that its step
   response reaches 63 % at ``tau`` (corrected for the physics step ``h`` so the discrete
   response matches the exactly discretised lag of the kinematic servo):
-  ``kp = I / (tau_s tau_f)``, ``kv = I (1/tau_s + 1/tau_f)``, ``kv / kp ~ 1.1 tau``
+  ``kp = I / (tau_s tau_f)``, ``kv = I (1/tau_s + 1/tau_f)``, ``kv / kp = tau_s + tau_f ~ tau``
   (:func:`~.mujoco_model.lag_gains`). Such a damping-dominated PD with armature behaves
   like the kinematic plant's first-order lag; ``servo_tau = 0`` asks for the stiffest
   well-behaved loop, ``tau = 2 h``. The URDF's effort limits (150 N m j1..j3, 28 N m j4..j6)
@@ -80,7 +80,7 @@ except ImportError as _error:  # pragma: no cover - depends on the environment
     ) from _error
 
 from .._checks import count, finite_array, non_negative, one_of, positive
-from ..errors import InvalidParameter, UnstableSettings
+from ..errors import InvalidParameter, ModelError, UnstableSettings
 from ..robot.fr5 import fr5_urdf_path
 from ..robot.tool import DEFAULT_TOOL_MASS, DEFAULT_TOOL_OFFSET, PolishingTool
 from ..sim.sensor import ForceTorqueSensor
@@ -348,6 +348,12 @@ class MujocoPlant:
         self._sensor_R = d.site_xmat[ix.sensor_site]
         self._tip_R = d.site_xmat[ix.tip_site]
         self._xfrc_tip = d.xfrc_applied[ix.tip_body]
+        # the tip body's external force: contacts + the applied friction (rnePostConstraint,
+        # run for the force sensors), world frame, the last 3 of MuJoCo's [torque, force]
+        self._tip_force = d.cfrc_ext[ix.tip_body][3:]
+        self._inv_dt = 1.0 / self.dt
+        self._half_step = 0.5 * self.settings.timestep
+        self._friction_mu = self.settings.friction
         self._jnt_stiffness = m.jnt_stiffness
         self._gain, self._bias = m.actuator_gainprm, m.actuator_biasprm
         self._arm = ix.arm_qpos
@@ -355,6 +361,9 @@ class MujocoPlant:
             self._arm = slice(0, len(ARM_JOINTS))  # a slice copies faster than an index array
         self._wrench_slice = slice(ix.force_adr, ix.force_adr + 3)
         self._torque_slice = slice(ix.torque_adr, ix.torque_adr + 3)
+        if ix.torque_adr != ix.force_adr + 3:
+            raise ModelError("the force and torque sensors are not next to each other")
+        self._ft = d.sensordata[ix.force_adr : ix.force_adr + 6]
 
     # ---- the plant protocol --------------------------------------------------------------
 
@@ -384,53 +393,53 @@ class MujocoPlant:
         self._v_tip = (0.0, 0.0, 0.0)
         raw = self._raw_wrench()
         self.sensor.reset(raw)
-        self.truth = self._truth(self._contact_force())
+        self.truth = self._truth(self._tip_force.tolist())
         return Observation(0.0, q0.copy(), np.asarray(self.sensor.measure(raw, self._eye)))
 
     def step(self, q_cmd: np.ndarray) -> Observation:
         """Command joints ``q_cmd`` [rad] for one period; return the observation after it."""
         m, d = self.model, self.data
         line = self._line
-        line[self._head] = np.array(q_cmd, dtype=float)  # a copy: the caller may reuse it
-        self._head = (self._head + 1) % len(line)
-        self._ctrl[:] = line[self._head]  # the command sent servo_delay_ticks ago
+        if len(line) == 1:
+            self._ctrl[:] = q_cmd  # MuJoCo's own copy
+        else:
+            line[self._head] = np.array(q_cmd, dtype=float)  # a copy: the caller may reuse it
+            self._head = (self._head + 1) % len(line)
+            self._ctrl[:] = line[self._head]  # the command sent servo_delay_ticks ago
         if self._varying:
             self._set_stiffness(self._tick * self.dt, self._tip_pos)
-        if self.settings.friction > 0.0:
+        if self._friction_mu > 0.0:
             self._apply_friction()
-        tip_before = self._tip_pos.tolist()
+        ax, ay, az = self._tip_pos.tolist()
         substeps = self.settings.substeps
         if substeps == 1:
             mujoco.mj_step(m, d)
-            raw = self._raw_wrench()
-            force = self._contact_force()
+            f0, f1, f2, t0, t1, t2 = self._ft.tolist()
+            force = self._tip_force.tolist()
         else:  # the means over the period of what MuJoCo applied in each physics step
-            raw = np.zeros(6)
-            fx = fy = fz = 0.0
+            ft, tip_force = np.zeros(6), np.zeros(3)
             for _ in range(substeps):
                 mujoco.mj_step(m, d)
-                raw += self._raw_wrench()
-                gx, gy, gz = self._contact_force()
-                fx, fy, fz = fx + gx, fy + gy, fz + gz
-            raw /= substeps
-            force = (fx / substeps, fy / substeps, fz / substeps)
+                ft += self._ft
+                tip_force += self._tip_force
+            f0, f1, f2, t0, t1, t2 = (ft / substeps).tolist()
+            force = (tip_force / substeps).tolist()
         mujoco.mj_kinematics(m, d)  # the tip and sensor poses at the end of the period
-        (ax, ay, az), (bx, by, bz) = tip_before, self._tip_pos.tolist()
-        inv_dt = 1.0 / self.dt
+        bx, by, bz = self._tip_pos.tolist()
+        inv_dt = self._inv_dt
         self._v_tip = ((bx - ax) * inv_dt, (by - ay) * inv_dt, (bz - az) * inv_dt)
         self._tick += 1
-        if d.time < self._tick * self.dt - 0.5 * self.settings.timestep:
+        t = self._tick * self.dt
+        if d.time < t - self._half_step:
             # MuJoCo resets the data (time 0) when accelerations blow up
             raise UnstableSettings(
-                f"MuJoCo's simulation diverged before t = {self._tick * self.dt:.4f} s (bad "
-                "accelerations; it reset itself): lengthen servo_tau or shorten the timestep"
+                f"MuJoCo's simulation diverged before t = {t:.4f} s (bad accelerations; it "
+                "reset itself): lengthen servo_tau or shorten the timestep"
             )
         self.truth = self._truth(force)
-        return Observation(
-            self._tick * self.dt,
-            self._qpos[self._arm].copy(),
-            np.asarray(self.sensor.measure(raw, self._eye)),
-        )
+        # MuJoCo's site sensors: what the flange exerts on the tool; ours: the opposite
+        reading = self.sensor.measure((-f0, -f1, -f2, -t0, -t1, -t2), self._eye)
+        return Observation(t, self._qpos[self._arm].copy(), np.asarray(reading))
 
     def close(self) -> None:
         """Drop the MuJoCo model and data (the plant cannot be stepped after this)."""
@@ -550,22 +559,22 @@ class MujocoPlant:
         out[3:] = self._sensordata[self._torque_slice]
         return -out
 
-    def _contact_force(self) -> tuple[float, float, float]:
-        """Sum of the contact forces on the tool [N], world frame, as of the last forward."""
+    def summed_contact_force(self) -> tuple[float, float, float]:
+        """The force on the tip [N], world: ``mj_contactForce`` summed + the friction applied.
+
+        Of MuJoCo's last forward pass (the last physics step). The truth takes the same force
+        from the tip body's ``cfrc_ext`` (faster); a test holds the two equal.
+        """
         m, d = self.model, self.data
-        ncon = d.ncon
-        if not ncon:
-            return 0.0, 0.0, 0.0
-        buffer = self._contact6
-        frames = d.contact.frame
-        geom1 = d.contact.geom1
+        total = np.array(self._friction, dtype=float)
+        buffer = np.zeros(6)
         tip = self.index.tip_geom
-        total = np.zeros(3)
-        for i in range(ncon):
+        for i in range(d.ncon):
+            contact = d.contact[i]
             mujoco.mj_contactForce(m, d, i, buffer)
             # the force geom1 exerts on geom2, in the contact frame (normal from geom1 to 2)
-            force = frames[i].reshape(3, 3).T @ buffer[:3]
-            total += -force if geom1[i] == tip else force
+            force = contact.frame.reshape(3, 3).T @ buffer[:3]
+            total += -force if contact.geom1 == tip else force
         fx, fy, fz = total.tolist()
         return fx, fy, fz
 
@@ -598,12 +607,9 @@ class MujocoPlant:
     def _truth(self, force: tuple[float, float, float]) -> Truth:
         x, y, z = self._tip_pos.tolist()
         fx, fy, fz = force
-        gx, gy, gz = self._friction
-        fx, fy, fz = fx + gx, fy + gy, fz + gz
         _, nx, ny, nz = self.surface.distance_normal_xyz(x, y, z)
         normal = fx * nx + fy * ny + fz * nz
-        R = self._tip_R
-        zx, zy, zz = R[2], R[5], R[8]
+        _, _, zx, _, _, zy, _, _, zz = self._tip_R.tolist()
         along_tool = -float(fx * zx + fy * zy + fz * zz)
         # the spring acts along the tool z: along a normal at angle theta it is k / cos^2
         cos = nx * zx + ny * zy + nz * zz

@@ -238,6 +238,8 @@ def _add_tool(
     tip.gravcomp = 1.0
     tip.explicitinertial = True
     tip.mass = tip_mass
+    tip.ipos = [0.0, 0.0, 0.0]  # the sphere's centre (set: MuJoCo's default is not 0 here)
+    tip.iquat = [1.0, 0.0, 0.0, 0.0]
     tip.inertia = [0.4 * tip_mass * tip_radius**2] * 3
     joint = tip.add_joint()
     joint.name = "tip_slide"

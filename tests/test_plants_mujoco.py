@@ -1,0 +1,385 @@
+"""The MuJoCo plant on real MuJoCo (no mocks): geometry, sensor sign, stiffness, servo."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from fr5_admittance.errors import InvalidParameter, UnstableSettings  # noqa: E402
+from fr5_admittance.plants import NO_TRUTH, Plant  # noqa: E402
+from fr5_admittance.plants.mujoco import MujocoPlant, MujocoSettings  # noqa: E402
+from fr5_admittance.plants.mujoco_measure import (  # noqa: E402
+    measure_step_response,
+    measure_stiffness,
+    tool_down_joints,
+)
+from fr5_admittance.plants.mujoco_model import MANUAL_MASSES, lag_gains, t63_ratio  # noqa: E402
+from fr5_admittance.robot import FR5_HOME, load_fr5  # noqa: E402
+from fr5_admittance.sim.sensor import ForceTorqueSensor  # noqa: E402
+from fr5_admittance.sim.servo import JointServo  # noqa: E402
+from fr5_admittance.world import (  # noqa: E402
+    CylinderSection,
+    HeightMap,
+    InclinedPlane,
+    PaperStiffness,
+    Plane,
+    SineSurface,
+    SpringContact,
+)
+
+G = 9.81
+K_E = 6000.0
+
+
+def part_at(z: float) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = (0.45, 0.0, z)
+    return T
+
+
+def plane(z: float = 0.25) -> Plane:
+    return Plane(part_at(z))
+
+
+@pytest.fixture(scope="module")
+def air_plant():
+    """Tool in the air everywhere near home: the part is 25 cm below the tip."""
+    return MujocoPlant(plane(0.0), settings=MujocoSettings(servo_tau=0.004))
+
+
+@pytest.fixture(scope="module")
+def plane_plant():
+    return MujocoPlant(plane(), settings=MujocoSettings(servo_tau=0.004, friction=0.3))
+
+
+# ---- settings ------------------------------------------------------------------------------
+
+
+def test_timing_is_derived_and_checked():
+    s = MujocoSettings(dt=0.008)
+    assert (s.timestep, s.substeps) == (0.001, 8)
+    s = MujocoSettings(dt=0.002, timestep=0.0005)
+    assert s.substeps == 4
+    s = MujocoSettings(dt=0.004, substeps=2)
+    assert s.timestep == pytest.approx(0.002)
+    assert MujocoSettings(dt=0.001, servo_tau=0.0).tau == pytest.approx(0.002)  # 2 steps
+    with pytest.raises(InvalidParameter, match="timestep"):
+        MujocoSettings(dt=0.001, timestep=0.0004, substeps=2)
+    with pytest.raises(InvalidParameter, match="timestep"):
+        MujocoSettings(dt=0.001, timestep=0.0003)
+    with pytest.raises(InvalidParameter, match="inertia"):
+        MujocoSettings(inertia="cad")
+    with pytest.raises(InvalidParameter, match="tip_mass"):
+        MujocoSettings(tool_mass=0.01)
+
+
+def test_a_tip_too_light_for_the_timestep_is_refused():
+    with pytest.raises(UnstableSettings, match="tip_mass"):
+        MujocoPlant(plane(), settings=MujocoSettings(tip_mass=0.001))
+
+
+def test_gain_rule_places_the_slow_pole_at_tau():
+    # continuous two-pole check of the rule: 63 % at tau_d = h / (1 - exp(-h / tau))
+    tau, h, inertia = 0.01, 1e-4, np.array([2.0])
+    kp, kv = lag_gains(inertia, tau, h)
+    tau_d = h / (1.0 - math.exp(-h / tau))
+    poles = np.roots([inertia[0], kv[0], kp[0]])
+    slow, fast = sorted(-poles.real)
+    assert fast / slow == pytest.approx(10.0)
+    assert t63_ratio(10.0) / slow == pytest.approx(tau_d, rel=1e-9)
+    assert kv[0] / kp[0] == pytest.approx(tau, rel=0.02)  # tau_s + tau_f
+
+
+# ---- the model against the project's kinematics ----------------------------------------------
+
+
+def test_tool_frames_match_pinocchio(air_plant):
+    robot = load_fr5()
+    m, ix = air_plant.model, air_plant.index
+    data = mujoco.MjData(m)
+    rng = np.random.default_rng(0)
+    for q in [FR5_HOME, *(FR5_HOME + rng.uniform(-0.5, 0.5, 6) for _ in range(3))]:
+        data.qpos[ix.arm_qpos] = q
+        mujoco.mj_kinematics(m, data)
+        robot.update(q)
+        for site, frame in ((ix.tip_site, "tool_tip"), (ix.sensor_site, "ft_sensor")):
+            pose = robot.data.oMf[robot.frame_id(frame)]
+            np.testing.assert_allclose(data.site_xpos[site], pose.translation, atol=1e-12)
+            np.testing.assert_allclose(
+                data.site_xmat[site].reshape(3, 3), pose.rotation, atol=1e-12
+            )
+
+
+def test_link_masses_urdf_and_manual():
+    urdf = MujocoPlant(plane(0.0))
+    manual = MujocoPlant(plane(0.0), settings=MujocoSettings(inertia="manual"))
+    for name, mass in MANUAL_MASSES.items():
+        a, b = urdf.model.body(name), manual.model.body(name)
+        assert manual.model.body_mass[b.id] == pytest.approx(mass)
+        ratio = mass / urdf.model.body_mass[a.id]
+        np.testing.assert_allclose(  # same centre of mass, tensor scaled by the mass ratio
+            manual.model.body_inertia[b.id], ratio * urdf.model.body_inertia[a.id], rtol=1e-9
+        )
+        np.testing.assert_allclose(manual.model.body_ipos[b.id], urdf.model.body_ipos[a.id])
+    arm = [urdf.model.body(n).id for n in MANUAL_MASSES]
+    assert urdf.model.body_mass[arm].sum() + 1.6185 == pytest.approx(31.9, abs=0.05)
+    tool = [urdf.model.body("tool").id, urdf.model.body("tip").id]
+    assert urdf.model.body_mass[tool].sum() == pytest.approx(1.2)
+
+
+def test_is_a_plant(air_plant):
+    assert isinstance(air_plant, Plant)
+    obs = air_plant.reset(FR5_HOME)
+    assert obs.t == 0.0 and obs.q.shape == (6,) and obs.wrench.shape == (6,)
+    obs = air_plant.step(FR5_HOME)
+    assert obs.t == pytest.approx(air_plant.dt)
+    assert air_plant.truth.force_normal == 0.0 and air_plant.truth.stiffness == 0.0
+
+
+# ---- F/T sensor: sign, frame, payload ---------------------------------------------------------
+
+
+def test_sensor_reads_the_tool_weight_in_our_convention(air_plant):
+    mass, com = air_plant.payload
+    assert mass == pytest.approx(1.2)
+    obs = air_plant.reset(FR5_HOME)  # tool straight down: its weight along the tool +z
+    np.testing.assert_allclose(obs.wrench, [0, 0, mass * G, 0, 0, 0], atol=1e-9)
+    rng = np.random.default_rng(1)
+    poses = [FR5_HOME + rng.uniform(-0.6, 0.6, 6) for _ in range(5)]
+    data = mujoco.MjData(air_plant.model)
+    for q, reading in zip(poses, air_plant.static_readings(poses), strict=True):
+        data.qpos[air_plant.index.arm_qpos] = q
+        mujoco.mj_kinematics(air_plant.model, data)
+        R = data.site_xmat[air_plant.index.sensor_site].reshape(3, 3)
+        weight = R.T @ np.array([0.0, 0.0, -mass * G])  # gravity on the tool, sensor frame
+        np.testing.assert_allclose(reading[:3], weight, atol=1e-9)
+        np.testing.assert_allclose(reading[3:], np.cross(com, weight), atol=1e-9)
+
+
+def test_static_readings_identify_the_payload(air_plant):
+    # least squares of F = R^T m g + b, M = c x F + b_M on the plant's own readings
+    rng = np.random.default_rng(2)
+    poses = [FR5_HOME + rng.uniform(-0.7, 0.7, 6) for _ in range(6)]
+    readings = air_plant.static_readings(poses)
+    data = mujoco.MjData(air_plant.model)
+    rows_f, rhs_f, rows_m, rhs_m = [], [], [], []
+    for q, w in zip(poses, readings, strict=True):
+        data.qpos[air_plant.index.arm_qpos] = q
+        mujoco.mj_kinematics(air_plant.model, data)
+        g_s = data.site_xmat[air_plant.index.sensor_site].reshape(3, 3).T @ [0, 0, -G]
+        rows_f.append(np.column_stack((g_s, np.eye(3))))
+        rhs_f.append(w[:3])
+        F = w[:3]
+        skew = np.array([[0, F[2], -F[1]], [-F[2], 0, F[0]], [F[1], -F[0], 0]])  # c x F
+        rows_m.append(np.column_stack((skew, np.eye(3))))
+        rhs_m.append(w[3:])
+    mass = np.linalg.lstsq(np.vstack(rows_f), np.concatenate(rhs_f), rcond=None)[0][0]
+    com = np.linalg.lstsq(np.vstack(rows_m), np.concatenate(rhs_m), rcond=None)[0][:3]
+    assert mass == pytest.approx(air_plant.payload[0], rel=1e-9)
+    np.testing.assert_allclose(com, air_plant.payload[1], atol=1e-9)
+
+
+def test_static_readings_refuse_a_pose_in_contact(plane_plant):
+    with pytest.raises(InvalidParameter, match="air"):
+        plane_plant.static_readings([tool_down_joints(plane_plant, (0.45, 0.0, 0.249))])
+
+
+def test_pressing_reads_fz_negative_and_agrees_with_the_contacts(plane_plant):
+    """The tool resting on the part: the reading drops by the contact force along the tool z."""
+    air = plane_plant.static_readings([tool_down_joints(plane_plant, (0.45, 0.0, 0.26))])[0]
+    plane_plant.reset(tool_down_joints(plane_plant, (0.45, 0.0, 0.2485)))  # 1.5 mm deep
+    for _ in range(100):
+        obs = plane_plant.step(tool_down_joints(plane_plant, (0.45, 0.0, 0.2485)))
+    truth = plane_plant.truth
+    assert truth.force_normal == pytest.approx(K_E * 0.0015, rel=0.01)
+    assert truth.force_world[2] > 0.0  # the part pushes the tool up, out of the part
+    assert truth.force_tool == pytest.approx(truth.force_normal, rel=1e-6)
+    contact = obs.wrench - air
+    assert contact[2] < 0.0  # pressing reads Fz < 0
+    assert -contact[2] == pytest.approx(truth.force_tool, rel=1e-3)
+    np.testing.assert_allclose(plane_plant.summed_contact_force(), truth.force_world, atol=1e-9)
+
+
+def test_reading_goes_through_the_sensor_model():
+    """bias + 2 ticks of delay on the site reading: the same pipeline as the kinematic plant."""
+    bias = np.array([0.5, 0.0, -1.0, 0.0, 0.0, 0.1])
+    sensor = ForceTorqueSensor(1e-3, bias=bias, delay_ticks=2)
+    settings = MujocoSettings(servo_tau=0.004)
+    plain, biased = (
+        MujocoPlant(plane(), settings=settings),
+        MujocoPlant(plane(), settings=settings, sensor=sensor),
+    )
+    q0 = tool_down_joints(plain, (0.45, 0.0, 0.26))
+    first = biased.reset(q0)
+    np.testing.assert_allclose(first.wrench, [0.5, 0, 1.2 * G - 1.0, 0, 0, 0.1], atol=1e-9)
+    raw, read = [plain.reset(q0).wrench], [first.wrench]
+    for k in range(1, 200):  # press down to 1 mm
+        q = tool_down_joints(plain, (0.45, 0.0, 0.26 - 0.011 * min(1.0, k / 100)))
+        raw.append(plain.step(q).wrench)
+        read.append(biased.step(q).wrench)
+    for k in range(3, 200):
+        np.testing.assert_allclose(read[k], raw[k - 2] + bias, atol=1e-9)
+    assert raw[-1][2] == pytest.approx(1.2 * G - K_E * 0.001, abs=0.1)
+    with pytest.raises(InvalidParameter, match="sensor"):
+        MujocoPlant(plane(), sensor=ForceTorqueSensor(8e-3))
+
+
+# ---- contact stiffness, friction, surfaces ----------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "surface",
+    [
+        plane(),
+        CylinderSection(0.3, T_world_part=part_at(0.25)),
+        CylinderSection(0.3, convex=False, T_world_part=part_at(0.25)),
+    ],
+    ids=["plane", "cylinder", "trough"],
+)
+def test_measured_stiffness_is_the_set_one(surface):
+    plant = MujocoPlant(surface, settings=MujocoSettings(contact_stiffness=K_E))
+    result = measure_stiffness(plant)
+    assert result.stiffness == pytest.approx(K_E, rel=0.05)
+    assert result.stiffness == pytest.approx(K_E, rel=0.005)  # measured: -0.17 %, -0.03 %
+    assert result.expected == pytest.approx(K_E, rel=1e-6)
+    assert result.depth == pytest.approx(0.002, rel=0.01)
+
+
+def test_stiffness_across_a_tilted_tool_is_k_over_cos_squared():
+    surface = InclinedPlane.from_angle(math.radians(10.0), T_world_part=part_at(0.25))
+    result = measure_stiffness(MujocoPlant(surface))
+    assert result.expected == pytest.approx(K_E / math.cos(math.radians(10.0)) ** 2, rel=1e-4)
+    assert result.stiffness == pytest.approx(result.expected, rel=0.03)  # sphere vs point
+
+
+def test_height_fields_are_the_surface():
+    """Sine and height map as MuJoCo height fields: the tip rests where the surface is."""
+    sine = SineSurface(0.004, 0.08, phase=math.pi / 2, T_world_part=part_at(0.25))  # a crest
+    hmap = HeightMap.from_function(
+        lambda x, y: 0.01 * np.exp(-(x**2 + y**2) / 0.005),
+        (0.2, 0.2),
+        0.005,
+        (-0.1, -0.1),
+        T_world_part=part_at(0.25),
+    )
+    for surface in (sine, hmap):
+        plant = MujocoPlant(surface)
+        top = surface.point_world(0.0, 0.0)
+        result = measure_stiffness(plant, top, depth=0.001)
+        assert result.point[2] == pytest.approx(top[2], abs=1e-9)
+        assert result.stiffness == pytest.approx(K_E, rel=0.02)
+
+
+def test_friction_opposes_sliding_with_the_coulomb_law(plane_plant):
+    z = 0.25 - 10.0 / K_E  # 10 N
+    plane_plant.reset(tool_down_joints(plane_plant, (0.45, 0.0, z)))
+    for k in range(300):
+        obs = plane_plant.step(tool_down_joints(plane_plant, (0.45 + 0.02 * k * 1e-3, 0.0, z)))
+    fx, fy, fz = plane_plant.truth.force_world
+    assert fz == pytest.approx(10.0, rel=0.01)
+    assert fx == pytest.approx(-0.3 * fz, rel=0.01)  # sliding along +x at 20 mm/s
+    assert abs(fy) < 1e-3
+    assert obs.wrench[0] == pytest.approx(fx, rel=0.01)  # sensor x = world x, tool down
+
+
+def test_time_varying_stiffness_follows_the_law():
+    law = PaperStiffness(6000.0, 2000.0, 0.4)
+    plant = MujocoPlant(plane(), settings=MujocoSettings(contact_stiffness=law))
+    q = tool_down_joints(plant, (0.45, 0.0, 0.248))
+    plant.reset(q)
+    for k in range(400):
+        plant.step(q)
+        truth = plant.truth
+        depth = 0.25 - truth.p_tip[2]
+        if k > 20:
+            # the law at the start of the period acted over it
+            assert truth.force_normal == pytest.approx(law(k * 1e-3, None) * depth, rel=0.01)
+
+
+# ---- the joint servo ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("tau", [0.004, 0.02])
+def test_step_response_of_each_joint_is_the_lag(air_plant, tau):
+    plant = (
+        air_plant
+        if tau == 0.004
+        else MujocoPlant(plane(0.0), settings=MujocoSettings(servo_tau=tau))
+    )
+    for joint in range(6):
+        response = measure_step_response(plant, joint)
+        assert response.t63 == pytest.approx(tau, rel=0.2), joint
+        assert response.t63 == pytest.approx(tau, rel=0.05), joint  # measured: +3 %, +0.7 %
+        assert response.overshoot < 0.02
+        assert response.final == pytest.approx(1.0, abs=0.01)
+
+
+def test_tracking_matches_the_kinematic_lag(air_plant):
+    dt, q0 = air_plant.dt, FR5_HOME
+    air_plant.reset(q0)
+    servo = JointServo(dt, q0, kind="lag", tau=air_plant.settings.tau)
+    amplitude = np.array([0.1, 0.1, 0.1, 0.2, 0.2, 0.2])
+    gap, lag = np.zeros(6), np.zeros(6)
+    for k in range(1, 701):
+        t = k * dt
+        q_cmd = q0 + amplitude * math.sin(2 * math.pi * t) * (1.0 - math.exp(-t / 0.05))
+        q, q_lag = air_plant.step(q_cmd).q, servo.step(q_cmd)
+        gap, lag = np.maximum(gap, np.abs(q - q_lag)), np.maximum(lag, np.abs(q_cmd - q_lag))
+    assert np.all(gap < 0.05 * lag)  # measured: 1-2.4 % of the lag itself
+
+
+def test_servo_delay_holds_the_command(air_plant):
+    plant = MujocoPlant(plane(0.0), settings=MujocoSettings(servo_tau=0.004, servo_delay_ticks=3))
+    plant.reset(FR5_HOME)
+    q_cmd = FR5_HOME + 0.001
+    moved = [float(np.max(np.abs(plant.step(q_cmd).q - FR5_HOME))) for _ in range(5)]
+    assert max(moved[:3]) < 1e-9 and moved[3] > 1e-5
+
+
+def test_dynamics_agree_with_the_kinematic_plant_pressing_10_newtons():
+    """Same joint trajectory into the MuJoCo plant and a kinematic model (lag + FK + spring)."""
+    settings = MujocoSettings(servo_tau=0.004, friction=0.2)
+    plant = MujocoPlant(plane(), settings=settings)
+    robot = load_fr5()
+    contact = SpringContact(plane(), K_E, friction=0.2)
+    z_press = 0.25 - 10.0 / K_E
+    start = np.array((0.42, 0.0, 0.253))
+    q0 = tool_down_joints(plant, start)
+    plant.reset(q0)
+    servo = JointServo(settings.dt, q0, kind="lag", tau=settings.tau)
+    tip_id = robot.frame_id("tool_tip")
+    previous, diffs, forces = None, [], []
+    for k in range(900):
+        s = min(1.0, k / 300)
+        x = 0.42 + max(0.0, (k - 300) * 1e-3) * 0.05
+        q_cmd = tool_down_joints(plant, (x, 0.0, start[2] + s * (z_press - start[2])))
+        plant.step(q_cmd)
+        q_kin = servo.step(q_cmd)
+        robot.update(q_kin)
+        tip = np.array(robot.data.oMf[tip_id].translation)
+        v = (0, 0, 0) if previous is None else (tip - previous) / settings.dt
+        previous = tip
+        f_kin = contact.wrench(k * settings.dt, tip, v).force_world
+        if k >= 350:
+            diffs.append(np.array(plant.truth.force_world) - f_kin)
+            forces.append(plant.truth.force_normal)
+    diffs = np.array(diffs)
+    assert np.mean(forces) == pytest.approx(10.0, rel=0.02)
+    assert np.max(np.abs(diffs)) < 0.2  # [N], all three axes
+
+
+def test_close_releases_the_model():
+    plant = MujocoPlant(plane(0.0))
+    plant.reset(FR5_HOME)
+    plant.close()
+    assert plant.model is None
+    with pytest.raises(InvalidParameter, match="close"):
+        plant.reset(FR5_HOME)
+
+
+def test_truth_before_reset_is_none():
+    assert MujocoPlant(plane(0.0)).truth == NO_TRUTH
