@@ -23,10 +23,13 @@ What is simulated (the model is built by :mod:`.mujoco_model`):
   ``kp = I / (tau_s tau_f)``, ``kv = I (1/tau_s + 1/tau_f)``, ``kv / kp = tau_s + tau_f ~ tau``
   (:func:`~.mujoco_model.lag_gains`). Such a damping-dominated PD with armature behaves
   like the kinematic plant's first-order lag; ``servo_tau = 0`` asks for the stiffest
-  well-behaved loop, ``tau = 2 h``. The URDF's effort limits (150 N m j1..j3, 28 N m j4..j6)
-  are off by default (``torque_limits``): a lag fed a staircase of commands needs impulsive
-  torques at each step, and clamped torques make MuJoCo's implicit integration disagree with
-  its own force sensors (measured: 4 N of false reading at 8 ms, 20 mm/s).
+  well-behaved loop, ``tau = 2 h``. Measured (dt = h = 1 ms, small steps from home, every
+  joint): 63 % at 1.08 tau (tau = 2 ms), 1.03 tau (4 ms), 1.005 tau (20 ms), no overshoot;
+  the other joints move by at most 7 % of the step (inertial coupling). The URDF's effort
+  limits (150 N m j1..j3, 28 N m j4..j6) are off by default (``torque_limits``): a lag fed a
+  staircase of commands needs impulsive torques at each step, and clamped torques make
+  MuJoCo's implicit integration disagree with its own force sensors (measured: a 3.7 N false
+  Fz at 8 ms periods, 20 mm/s).
 - **Tool**: a rigid body welded at the flange with sites ``ft_sensor`` (the flange, our sensor
   frame) and ``tool_tip`` (the undeflected tip), and below it the **sprung tip**: a light body
   (``tip_mass``) on a slide joint along the tool z with stiffness ``contact_stiffness`` [N/m]
@@ -51,9 +54,11 @@ What is simulated (the model is built by :mod:`.mujoco_model`):
   same pipeline as the kinematic plant's.
 - **Workpiece**: the world :class:`~fr5_admittance.world.Surface` over a part-frame region as
   static geometry: planes a box, anything else a height field.
-- **Truth**: contact force on the tool from ``mj_contactForce`` summed (world) plus the
-  friction, its part along the actual surface's normal at the tip, along the tool axis, the
-  stiffness, the undeflected tip.
+- **Truth**: the force on the tool (world): the tip body's external force ``cfrc_ext``,
+  i.e. the contacts plus the friction applied (equal to ``mj_contactForce`` summed + the
+  friction: :meth:`MujocoPlant.summed_contact_force`, held equal by a test; ``cfrc_ext``
+  is the cheaper read); its part along the actual surface's normal at the tip; along the
+  tool axis; the stiffness; the undeflected tip.
 
 One control period: the command is set, then ``substeps`` physics steps (``implicitfast``).
 The reading and the truth forces are the means over the period of what MuJoCo applied in its
@@ -106,7 +111,7 @@ __all__ = [
 INERTIA_KINDS = ("urdf", "manual")
 MAX_PHYSICS_STEP = 1e-3  # [s] the default physics step is the longest that divides dt under it
 STIFF_TAU_STEPS = 2.0  # servo_tau = 0: the lag of this many physics steps
-SPRING_STEP_LIMIT = 0.5  # [-] largest omega * h of the part on its spring (explicit spring)
+SPRING_STEP_LIMIT = 0.5  # [-] largest omega * h of the sprung tip (MuJoCo's springs: explicit)
 ABSOLUTE_DT_TOLERANCE = 1e-9  # [s] timestep * substeps must equal dt to this
 SLIP_SQ = DEFAULT_SLIP_SPEED**2  # [m^2/s^2] friction smoothing, as the kinematic contact
 
@@ -123,9 +128,11 @@ class MujocoSettings:
             must equal ``dt`` within 1e-9 s.
 
     Arm and servo:
-        inertia: ``"urdf"`` (the URDF's link inertials, the default: the only complete set of
-            masses, centres of mass and tensors, the vendor's own ROS description) or
-            ``"manual"`` (the manual's masses, tensors scaled by the mass ratio).
+        inertia: ``"urdf"`` (the URDF's link inertials, the default: the only complete and
+            self-consistent set of masses, centres of mass and tensors, the vendor's own ROS
+            description, and the model the stack's kinematics load) or ``"manual"`` (the
+            manual's masses, tensors scaled by the mass ratio). Under the position servos
+            the choice changes little: the gains follow the inertia at each reset.
         armature: joint armature j1..j6 [kg m^2] (the reflected rotor inertia).
         servo_tau: joint-loop time constant [s]; 0 = the stiffest well-behaved loop
             (``2 * timestep``).
@@ -225,17 +232,9 @@ class MujocoSettings:
         if self.tip_mass > self.tool_mass:
             raise InvalidParameter("tip_mass", self.tip_mass, f"<= tool_mass = {self.tool_mass}")
 
-    def with_(self, **changes: Any) -> MujocoSettings:
-        """A copy with some settings changed (derived values recomputed)."""
-        base = {f: getattr(self, f) for f in self.__dataclass_fields__ if f != "tau"}
-        if "dt" in changes and "timestep" not in changes and "substeps" not in changes:
-            base["timestep"] = base["substeps"] = None
-        base.update(changes)
-        return MujocoSettings(**base)
-
 
 class MujocoPlant:
-    """The FR5 in MuJoCo with the polishing tool, pressing on a sprung workpiece.
+    """The FR5 in MuJoCo with the polishing tool, its sprung tip pressing on a static part.
 
     Args:
         surface: the actual part surface (world frame), any :class:`~fr5_admittance.world.
@@ -318,7 +317,6 @@ class MujocoPlant:
         self._k = k0
         self._eye = np.eye(3)
         self._force6 = np.zeros(6)
-        self._contact6 = np.zeros(6)
         self._friction = (0.0, 0.0, 0.0)  # applied over the period [N], world
         self._v_tip = (0.0, 0.0, 0.0)  # tip velocity over the last period [m/s]
         self._tick = 0

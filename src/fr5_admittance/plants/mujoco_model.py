@@ -140,8 +140,8 @@ def _body(spec: mujoco.MjSpec, name: str):
 
 
 def _joint(spec: mujoco.MjSpec, name: str):
-    finder = getattr(spec, "joint", None) or spec.find_joint
-    joint = finder(name)
+    finder = getattr(spec, "joint", None)  # MuJoCo >= 3.3; 3.2 has no find_joint
+    joint = finder(name) if finder else next((j for j in spec.joints if j.name == name), None)
     if joint is None:
         raise ModelError(f"the FR5 URDF has no joint {name!r} after MuJoCo's import")
     return joint
