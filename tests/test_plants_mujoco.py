@@ -286,6 +286,21 @@ def test_friction_opposes_sliding_with_the_coulomb_law(plane_plant):
     assert obs.wrench[0] == pytest.approx(fx, rel=0.01)  # sensor x = world x, tool down
 
 
+def test_contact_damping_adds_b_times_the_pressing_speed():
+    b, speed = 200.0, 0.01  # [N s/m], [m/s] into the part
+    with pytest.raises(UnstableSettings, match="tip_mass"):  # b h / m = 4: it oscillates
+        MujocoPlant(plane(), settings=MujocoSettings(contact_damping=b))
+    settings = MujocoSettings(servo_tau=0.004, contact_damping=b, tip_mass=0.2)
+    plant = MujocoPlant(plane(), settings=settings)
+    z0 = 0.2495
+    plant.reset(tool_down_joints(plant, (0.45, 0.0, z0)))
+    for k in range(1, 121):
+        plant.step(tool_down_joints(plant, (0.45, 0.0, z0 - speed * k * 1e-3)))
+        if k > 60:  # the servo lag has settled into the ramp
+            depth = 0.25 - plant.truth.p_tip[2]
+            assert plant.truth.force_normal == pytest.approx(K_E * depth + b * speed, abs=0.1)
+
+
 def test_time_varying_stiffness_follows_the_law():
     law = PaperStiffness(6000.0, 2000.0, 0.4)
     plant = MujocoPlant(plane(), settings=MujocoSettings(contact_stiffness=law))

@@ -112,6 +112,7 @@ INERTIA_KINDS = ("urdf", "manual")
 MAX_PHYSICS_STEP = 1e-3  # [s] the default physics step is the longest that divides dt under it
 STIFF_TAU_STEPS = 2.0  # servo_tau = 0: the lag of this many physics steps
 SPRING_STEP_LIMIT = 0.5  # [-] largest omega * h of the sprung tip (MuJoCo's springs: explicit)
+DAMPER_STEP_LIMIT = 2.0  # [-] largest b * h / m of the sprung tip against the stiff contact
 ABSOLUTE_DT_TOLERANCE = 1e-9  # [s] timestep * substeps must equal dt to this
 SLIP_SQ = DEFAULT_SLIP_SPEED**2  # [m^2/s^2] friction smoothing, as the kinematic contact
 
@@ -144,7 +145,8 @@ class MujocoSettings:
         contact_stiffness: the contact stiffness [N/m] (the sprung tip's spring), or a law
             ``k(t [s], p_world) -> N/m`` (e.g. :class:`~fr5_admittance.world.PaperStiffness`),
             applied each period at the tip.
-        contact_damping: the contact damping [N s/m] (the sprung tip's damper).
+        contact_damping: the contact damping [N s/m] (the sprung tip's damper); refused if
+            ``contact_damping * timestep / tip_mass > 2`` (measured: 4 oscillates).
         friction: Coulomb friction coefficient tool-part [-].
         hfield_spacing: grid spacing of curved parts' height fields [m].
 
@@ -153,7 +155,9 @@ class MujocoSettings:
         tool_mass: sensor + spindle + pad [kg], all below the F/T sensor (it reads their
             weight).
         tip_radius: radius of the contact sphere at the tip [m].
-        tip_mass: the sprung tip's share of ``tool_mass`` [kg].
+        tip_mass: the sprung tip's share of ``tool_mass`` [kg]; refused if the tip rings on
+            its spring at ``sqrt(k / tip_mass) * timestep > 0.5`` (MuJoCo's joint springs are
+            explicit).
 
     F/T sensor (used when no sensor object is given to the plant):
         sensor_noise_force: white noise std per force axis [N].
@@ -279,6 +283,15 @@ class MujocoPlant:
                 f"omega * timestep = {omega_h:.2f} > {SPRING_STEP_LIMIT}: raise tip_mass to "
                 f">= {k0 * (settings.timestep / SPRING_STEP_LIMIT) ** 2:.3g} kg or shorten "
                 "the timestep"
+            )
+        damping_h = settings.contact_damping * settings.timestep / settings.tip_mass
+        if damping_h > DAMPER_STEP_LIMIT:
+            raise UnstableSettings(
+                f"the sprung tip ({settings.tip_mass:g} kg, {settings.contact_damping:g} N s/m) "
+                f"has damping * timestep / mass = {damping_h:.2f} > {DAMPER_STEP_LIMIT:g} "
+                "(measured: 2 is stable, 4 oscillates): raise tip_mass to >= "
+                f"{settings.contact_damping * settings.timestep / DAMPER_STEP_LIMIT:.3g} kg or "
+                "shorten the timestep"
             )
         self.model, self.index = build_model(
             str(urdf or fr5_urdf_path()),
