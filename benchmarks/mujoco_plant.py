@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from fr5_admittance.plants.mujoco import MujocoPlant, MujocoSettings
-from fr5_admittance.plants.mujoco_measure import (
+from fr5_admittance.plants.mujoco.measure import (
     measure_step_response,
     measure_stiffness,
     tool_down_joints,

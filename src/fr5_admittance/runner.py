@@ -12,21 +12,35 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from .analysis.run_metrics import DEFAULT_STEADY_WINDOW, FORCE_METRIC_PHASES, RunMetrics
+from .errors import Fr5AdmittanceError
 from .planning import Phase
 from .plants.plant import TRUTH_CHANNELS, Plant
 from .sim.log import MEMORY_TICKS, TickLog
+from .stack.payload import Calibration, Payload, identify_payload
 from .stack.record import stack_channels
 
 if TYPE_CHECKING:  # the stack needs Pinocchio; a settings check needs only the channels
     from .stack.stack import ControllerStack
 
-__all__ = ["Runner", "log_channels"]
+__all__ = ["Runner", "log_channels", "true_force_block"]
 
 
 def log_channels(nv: int) -> dict[str, tuple[tuple[int, ...], str]]:
     """Return a run's log channels: the stack's record (``nv`` joints), then the truth."""
     return {**stack_channels(nv), **TRUTH_CHANNELS}
+
+
+def true_force_block(block):
+    """A log block whose force channels are the plant's true contact force along the tool.
+
+    Fed to a second :class:`~fr5_admittance.analysis.run_metrics.RunMetrics`, it gives the
+    force metrics of what the part really felt (NaN throughout for a plant without truth).
+    """
+    true = block["force_tool"]
+    return {**block, "force_measured": true, "force_raw": true}
 
 
 class Runner:
@@ -41,7 +55,10 @@ class Runner:
     Attributes:
         log: the run's log (opened by :meth:`open_log`, or by :meth:`run` if not).
         metrics: the run's metrics, accumulated as the log fills.
+        true_metrics: the same of the plant's true contact force along the tool.
         warnings: settings that had no effect or a doubtful one (set by the builder).
+        calibration: the payload identification to run before the first run (set by the
+            builder when the plant's readings include the tool's weight), or ``None``.
     """
 
     def __init__(
@@ -57,8 +74,10 @@ class Runner:
         self.ticks = len(stack.path)
         self.channels = log_channels(stack.robot.nv)
         self.metrics: RunMetrics | None = None
+        self.true_metrics: RunMetrics | None = None
         self.log: TickLog | None = None
         self.warnings: list[str] = []
+        self.calibration: Calibration | None = None
         if self.ticks <= MEMORY_TICKS:
             self.open_log()
 
@@ -88,28 +107,43 @@ class Runner:
             every: keep one tick in ``every`` in the log (the metrics see every tick).
             memory_ticks: rows the log holds in memory before it streams to ``spool_dir``.
         """
-        pressing = [span for span in self.path.phase_spans() if span[0] in FORCE_METRIC_PHASES]
-        end = pressing[-1][2] - 1 if pressing else 0
-        limits = self.robot.limits
-        self.metrics = RunMetrics(
-            self.force,
-            tuple(int(p) for p in FORCE_METRIC_PHASES),
-            int(Phase.POLISH),
-            end * self.dt,
-            self.steady_window,
-            limits.lower,
-            limits.upper,
-            limits.velocity,
-        )
+        self.metrics = self.new_metrics()
+        self.true_metrics = self.new_metrics()
         self.log = TickLog(
             self.ticks,
             self.channels,
             every=every,
             memory_ticks=memory_ticks,
             spool_dir=spool_dir,
-            on_block=self.metrics.add,
+            on_block=self._add_block,
         )
         return self.log
+
+    def new_metrics(self, steady_window: float | None = None) -> RunMetrics:
+        """Return empty metrics of this run's path (``steady_window`` [s]: the run's)."""
+        pressing = [span for span in self.path.phase_spans() if span[0] in FORCE_METRIC_PHASES]
+        end = pressing[-1][2] - 1 if pressing else 0
+        limits = self.robot.limits
+        return RunMetrics(
+            self.force,
+            tuple(int(p) for p in FORCE_METRIC_PHASES),
+            int(Phase.POLISH),
+            end * self.dt,
+            self.steady_window if steady_window is None else steady_window,
+            limits.lower,
+            limits.upper,
+            limits.velocity,
+        )
+
+    def _add_block(self, block) -> None:
+        self.metrics.add(block)
+        if self.has_truth(block):
+            self.true_metrics.add(true_force_block(block))
+
+    @staticmethod
+    def has_truth(block) -> bool:
+        """Whether a log block carries a plant's truth (a real robot's is NaN throughout)."""
+        return not np.isnan(block["force_tool"]).all()
 
     def run(
         self,
@@ -125,6 +159,8 @@ class Runner:
         """
         if self.log is None or self.log.ticks:
             self.open_log()
+        if self.calibration is not None and self.stack.payload is None:
+            self.calibrate()
         stack, plant, log, ticks = self.stack, self.plant, self.log, self.ticks
         every = max(1, ticks // 100)
         log.meta.update(status="completed")
@@ -149,6 +185,52 @@ class Runner:
             self._record_status()
         log.flush()  # the metrics see every tick run
         return log
+
+    def calibrate(self) -> Payload:
+        """Identify the tool on the sensor from static poses; give it to the stack; return it.
+
+        The plant is reset to the :attr:`calibration`'s start, moved through its poses
+        and held at each; the readings of the second half of each hold, with the sensor's
+        orientation from the measured joints, go to
+        :func:`~fr5_admittance.stack.payload.identify_payload`. The run itself then starts
+        from a fresh reset at the path's start. Only the plant protocol is used: the
+        stack's own kinematics give the orientations.
+
+        Raises:
+            Fr5AdmittanceError: a reading was not finite, or the tool touched the part (as
+                far as the plant's truth tells).
+        """
+        import pinocchio as pin  # here: a settings check imports this module, not Pinocchio
+
+        calibration, plant = self.calibration, self.plant
+        robot = self.robot
+        data = robot.model.createData()
+        sensor = robot.frame_id("ft_sensor")
+        plant.reset(calibration.start)
+        held: dict[int, list] = {}
+        for command, pose in calibration.moves(self.dt):
+            observation = plant.step(command)
+            truth = plant.truth
+            if truth is not None and truth.force_normal > 0.0:
+                raise Fr5AdmittanceError(
+                    "payload identification: the tool touched the part; raise payload.lift"
+                )
+            if pose is not None:
+                held.setdefault(pose, []).append(observation)
+        rotations, wrenches = [], []
+        for pose in sorted(held):
+            kept = held[pose][len(held[pose]) // 2 :]
+            wrench = np.mean([o.wrench for o in kept], axis=0)
+            if not np.all(np.isfinite(wrench)):
+                raise Fr5AdmittanceError(
+                    f"payload identification: the F/T reading at pose {pose + 1} is not finite"
+                )
+            pin.framesForwardKinematics(robot.model, data, np.mean([o.q for o in kept], axis=0))
+            rotations.append(data.oMf[sensor].rotation.copy())
+            wrenches.append(wrench)
+        payload = identify_payload(rotations, wrenches)
+        self.stack.payload = payload
+        return payload
 
     def _record_status(self) -> None:
         sup = self.stack.supervisor

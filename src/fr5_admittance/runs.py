@@ -19,7 +19,9 @@ from .status import describe
 
 __all__ = ["SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
 #: Every key of a run's summary (``polish --json``), in order; a key a run did not get to is
-#: null.
+#: null. ``*_true_N``: the force metrics of the plant's true contact force along the tool
+#: (null for a plant without truth); ``payload``: the tool on the sensor the stack took off
+#: the readings (null if none); ``plant_info``: what the plant says of itself.
 SUMMARY_KEYS = (
     "scenario",
     "robot",
@@ -41,6 +43,10 @@ SUMMARY_KEYS = (
     "rms_N",
     "settling_time_s",
     "rise_time_s",
+    "peak_true_N",
+    "overshoot_true_N",
+    "steady_state_band_true_N",
+    "rms_true_N",
     "path_error_rms_mm",
     "path_error_max_mm",
     "min_joint_margin_rad",
@@ -48,6 +54,8 @@ SUMMARY_KEYS = (
     "ik_median_us",
     "ik_p99_us",
     "ticks_per_s",
+    "payload",
+    "plant_info",
 )
 
 
@@ -112,6 +120,11 @@ def summary_of(loop: Any, name: str, config: Config, elapsed: float) -> dict[str
     )
     summary.update(summarise(loop))
     summary["ticks_per_s"] = loop.log.ticks / elapsed if elapsed > 0 else None
+    payload = loop.stack.payload
+    if payload is not None:
+        source = "identified" if loop.calibration is not None else "stored"
+        summary["payload"] = {"source": source, **payload.as_dict()}
+    summary["plant_info"] = dict(getattr(loop.plant, "metadata", None) or {})
     return summary
 
 

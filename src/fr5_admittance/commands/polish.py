@@ -140,7 +140,7 @@ def run_polish(
     if failure is not None:
         where = f"the ticks run so far are saved in {saved['log_npz']}"
         if isinstance(failure, Fr5AdmittanceError):
-            raise type(failure)(f"{failure} (at tick {loop.log.ticks}; {where})") from failure
+            raise Fr5AdmittanceError(f"{failure} (at tick {loop.log.ticks}; {where})") from failure
         raise RuntimeError(f"the run failed at tick {loop.log.ticks}; {where}") from failure
     if summary["status"] == "interrupted":
         raise KeyboardInterrupt(

@@ -15,14 +15,19 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ..config import setting
 from ..robot import RobotModel
+from ..robot.tool import PolishingTool
 from ..sim.sensor import ForceTorqueSensor
 from ..sim.servo import JointServo
 from ..world import HardSpot, PaperStiffness, SpringContact, wrench_about
 from .plant import Observation, Truth
 from .registry import register_plant
 
-__all__ = ["KinematicPlant", "contact_from", "sensor_from", "servo_from"]
+#: Standard gravity [m/s^2] (the value MuJoCo and Pinocchio use).
+STANDARD_GRAVITY = 9.81
+
+__all__ = ["KinematicPlant", "contact_from", "sensor_from", "servo_from", "stiffness_from"]
 
 
 class KinematicPlant:
@@ -36,6 +41,10 @@ class KinematicPlant:
         dt: control period [s].
         tool_frame: the frame of the tool tip (where the contact acts).
         sensor_frame: the frame of the F/T sensor.
+        tool_weight: ``(mass [kg], centre of mass (3,) [m] in the sensor frame)`` of the tool
+            below the sensor, whose weight the reading then includes as a real sensor's does
+            (statically: the kinematic arm has no inertia); ``None``: the reading is the
+            contact alone.
     """
 
     def __init__(
@@ -47,8 +56,13 @@ class KinematicPlant:
         dt: float,
         tool_frame: str = "tool_tip",
         sensor_frame: str = "ft_sensor",
+        tool_weight: tuple[float, object] | None = None,
     ) -> None:
         self.robot, self.contact, self.sensor, self.servo = robot, contact, sensor, servo
+        self.tool_weight = None
+        if tool_weight is not None:
+            mass, com = tool_weight
+            self.tool_weight = (float(mass), np.array(com, dtype=float).reshape(3))
         self.dt = dt
         self._model = robot.model
         self._data = robot.model.createData()
@@ -56,6 +70,11 @@ class KinematicPlant:
         self._sensor_id = robot.frame_id(sensor_frame)
         self.truth: Truth | None = None
         self._k = 0
+        self.metadata = {
+            "plant": "kinematic",
+            "servo": servo.kind,
+            "tool_weight_kg": None if self.tool_weight is None else self.tool_weight[0],
+        }
 
     def _frames(self, q: np.ndarray) -> None:
         pin.forwardKinematics(self._model, self._data, q)
@@ -65,7 +84,6 @@ class KinematicPlant:
     def reset(self, q0: np.ndarray) -> Observation:
         """Put the joints at rest at ``q0`` [rad]; return the reading at time 0."""
         self.servo.reset(q0)
-        self.sensor.reset()
         self._q = np.array(q0, dtype=float)
         self._k = 0
         self._frames(self._q)
@@ -74,7 +92,19 @@ class KinematicPlant:
         self._p_tip, self._R_tool = tool.translation, tool.rotation
         self._p_sensor, self._R_sensor = sensor.translation, sensor.rotation
         self._previous = self._p_tip.tolist()
+        if self.tool_weight is None:
+            self.sensor.reset()
+        else:  # the delay line and filter start holding the weight, as at rest
+            f, m = np.split(np.array(self._weight()), 2)
+            R = self._R_sensor
+            self.sensor.reset(np.concatenate((R.T @ f, R.T @ m)))
         return self._observe()
+
+    def _weight(self) -> tuple[float, ...]:
+        """The tool's weight as a wrench (world axes, about the sensor) [N, N m]."""
+        mass, com = self.tool_weight
+        c = self._p_sensor + self._R_sensor @ com
+        return wrench_about((0.0, 0.0, -mass * STANDARD_GRAVITY), c, self._p_sensor)
 
     def step(self, q_cmd: np.ndarray) -> Observation:
         """Send ``q_cmd`` [rad] to the servo for one period; return the next reading."""
@@ -92,9 +122,11 @@ class KinematicPlant:
         self._previous = tip
         state = self.contact.wrench(t, self._p_tip, v_tip)
         wrench = wrench_about(state.force_world, tip, self._p_sensor)
-        reading = self.sensor.measure(wrench, self._R_sensor)
         (_, _, zx), (_, _, zy), (_, _, zz) = self._R_tool.tolist()
         along_tool = -(wrench[0] * zx + wrench[1] * zy + wrench[2] * zz)
+        if self.tool_weight is not None:  # the sensor reads the weight, the part does not
+            wrench = tuple(a + b for a, b in zip(wrench, self._weight(), strict=True))
+        reading = self.sensor.measure(wrench, self._R_sensor)
         self.truth = Truth(state.force_world, state.normal_force, along_tool, state.stiffness, tip)
         return Observation(t, self._q, reading)
 
@@ -104,6 +136,16 @@ class KinematicPlant:
 
 def contact_from(settings: Mapping[str, Any], workpiece) -> SpringContact:
     """Return the spring contact of the settings on the workpiece's real surface."""
+    return SpringContact(
+        workpiece.actual,
+        stiffness_from(settings, workpiece),
+        settings["env.damping"],
+        settings["env.friction"],
+    )
+
+
+def stiffness_from(settings: Mapping[str, Any], workpiece):
+    """Return the contact stiffness law ``k(t, p)`` [N/m] of the settings (``env.*``)."""
     stiffness = PaperStiffness(
         settings["env.stiffness"],
         settings["env.stiffness_amplitude"],
@@ -117,9 +159,7 @@ def contact_from(settings: Mapping[str, Any], workpiece) -> SpringContact:
             settings["env.hard_spot_factor"],
             workpiece.nominal.T_world_part,
         )
-    return SpringContact(
-        workpiece.actual, stiffness, settings["env.damping"], settings["env.friction"]
-    )
+    return stiffness
 
 
 def sensor_from(settings: Mapping[str, Any]) -> ForceTorqueSensor:
@@ -147,6 +187,12 @@ def servo_from(settings: Mapping[str, Any], q0: np.ndarray) -> JointServo:
     )
 
 
+def tool_weight_from(settings: Mapping[str, Any]) -> tuple[float, np.ndarray]:
+    """The tool below the sensor: ``(mass [kg], centre of mass in the sensor frame [m])``."""
+    inertia = PolishingTool(settings["robot.tool_offset"], settings["robot.tool_mass"]).inertia()
+    return float(inertia.mass), np.array(inertia.lever)
+
+
 def _build(settings: Mapping[str, Any], robot: RobotModel, workpiece) -> KinematicPlant:
     return KinematicPlant(
         robot,
@@ -154,7 +200,25 @@ def _build(settings: Mapping[str, Any], robot: RobotModel, workpiece) -> Kinemat
         sensor_from(settings),
         servo_from(settings, robot.home),
         settings["sim.dt"],
+        tool_weight=tool_weight_from(settings) if settings["sensor.tool_weight"] else None,
     )
 
 
-register_plant("kinematic", _build, doc="kinematic arm, servo model, spring contact, F/T model")
+#: The settings only the kinematic plant reads.
+KINEMATIC_SETTINGS = (
+    setting(
+        "sensor.tool_weight",
+        False,
+        "",
+        "the reading includes the tool's weight (robot.tool_mass), as a real sensor's does",
+        kind="bool",
+    ),
+)
+
+register_plant(
+    "kinematic",
+    _build,
+    KINEMATIC_SETTINGS,
+    doc="kinematic arm, servo model, spring contact, F/T model",
+    reads_tool_weight=lambda settings: bool(settings["sensor.tool_weight"]),
+)

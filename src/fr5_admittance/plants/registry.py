@@ -27,12 +27,21 @@ class PlantEntry:
         builder: ``builder(settings, robot, workpiece) -> Plant``.
         settings: the settings it reads (beyond the shared contact, sensor and servo ones).
         doc: one line saying what it is.
+        reads_tool_weight: whether its F/T reading includes the tool's weight, as a real
+            sensor's does (then ``payload.compensation = "auto"`` identifies the tool), or a
+            function of the settings that says so.
     """
 
     name: str
     builder: Callable[[Mapping[str, Any], Any, Any], Plant]
     settings: tuple[Setting, ...] = ()
     doc: str = ""
+    reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True
+
+    def weighs_tool(self, settings: Mapping[str, Any]) -> bool:
+        """Whether this plant's reading includes the tool's weight under ``settings``."""
+        weighs = self.reads_tool_weight
+        return bool(weighs(settings) if callable(weighs) else weighs)
 
 
 PLANTS: Registry[PlantEntry] = Registry("plant", "plant.kind", "fr5_admittance.plants")
@@ -44,9 +53,11 @@ def register_plant(
     settings: Iterable[Setting] = (),
     doc: str = "",
     replace: bool = False,
+    reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True,
 ) -> PlantEntry:
     """Register a plant under ``name`` (see the module doc); return its entry."""
-    return PLANTS.register(name, PlantEntry(name, builder, tuple(settings), doc), replace)
+    entry = PlantEntry(name, builder, tuple(settings), doc, reads_tool_weight)
+    return PLANTS.register(name, entry, replace)
 
 
 def plant_settings() -> list[Setting]:

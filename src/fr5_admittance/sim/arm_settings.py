@@ -36,7 +36,9 @@ __all__ = [
     "DEVIATIONS",
     "NO_EFFECT",
     "PATH_KINDS",
+    "PAYLOAD_MODES",
     "POLISH_SCHEMA",
+    "payload_mode",
     "safety_settings",
     "unused_settings",
 ]
@@ -45,6 +47,8 @@ __all__ = [
 DEVIATIONS = ("none", "slope", "sine")
 #: Path shapes.
 PATH_KINDS = ("line", "raster")
+#: How the stack takes the tool's weight off the readings.
+PAYLOAD_MODES = ("auto", "identify", "stored", "off")
 
 
 _positive, _non_negative, _fraction = positive_check, non_negative_check, fraction_check
@@ -114,6 +118,53 @@ POLISH_SCHEMA = Schema(
             "start configuration of the IK that finds the first pose, one value per arm joint; "
             "[] = the robot's own (FR5: tool down in front; others: mid-range)",
             kind="floats",
+        ),
+        # --- the tool's weight on the sensor (stack/payload.py) -----------------------------
+        _s(
+            "payload.compensation",
+            "auto",
+            "",
+            "take the tool's weight off the F/T readings: 'identify' it from static poses "
+            "before the run, use the 'stored' payload.mass and payload.com, 'off', or 'auto' "
+            "(identify when the plant's reading includes the weight, else off)",
+            kind="str",
+            choices=PAYLOAD_MODES,
+        ),
+        _s(
+            "payload.mass",
+            0.0,
+            "kg",
+            "stored calibration: the tool's mass below the sensor",
+            range_check(0.0, 5.0),
+        ),
+        _s(
+            "payload.com",
+            (),
+            "m",
+            "stored calibration: the tool's centre of mass in the sensor frame, 3 values",
+            kind="floats",
+        ),
+        _s(
+            "payload.tilt",
+            0.6,
+            "rad",
+            "wrist tilt of the identification's static poses",
+            range_check(0.1, 1.5),
+        ),
+        _s(
+            "payload.lift",
+            0.1,
+            "m",
+            "the identification's poses are this far back along the tool axis from the "
+            "path's first point",
+            range_check(0.02, 0.5),
+        ),
+        _s(
+            "payload.hold",
+            0.5,
+            "s",
+            "time at rest at each static pose (its second half is averaged)",
+            range_check(0.02, 10.0),
         ),
         # --- force controller (its own settings come from the controller registry) -------
         _s(
@@ -391,6 +442,23 @@ NO_EFFECT: tuple[tuple[tuple[str, ...], Any, Any], ...] = (
     ),
     (("servo.tau",), lambda c: c["servo.kind"] == "lag", lambda c: "servo.kind is 'ideal'"),
     (
+        ("payload.mass", "payload.com"),
+        lambda c: c["payload.compensation"] == "stored",
+        lambda c: f"payload.compensation is {c['payload.compensation']!r}, not 'stored'",
+    ),
+    (
+        ("payload.tilt", "payload.lift", "payload.hold"),
+        lambda c: payload_mode(c) == "identify",
+        lambda c: (
+            f"payload.compensation is {c['payload.compensation']!r}"
+            + (
+                " and the plant's reading has no tool weight"
+                if c["payload.compensation"] == "auto"
+                else ""
+            )
+        ),
+    ),
+    (
         ("path.width", "path.stepover"),
         lambda c: c["path.kind"] == "raster",
         lambda c: "path.kind is 'line'",
@@ -426,7 +494,14 @@ def unused_settings(config: Any) -> list[str]:
     controllers = {s.key for s in controller_settings()}
     surfaces = {s.key for s in surface_settings()}
     surface_reads = {s.key for s in SURFACES.get(surface).settings}
+    plants = {s.key for s in plant_settings()}
+    plant_reads = {s.key for s in PLANTS.get(config["plant.kind"]).settings}
     for key in sorted(given):
+        if key in plants and key not in plant_reads:
+            warnings.append(
+                f"--set {key}={config[key]!r} has no effect: plant.kind "
+                f"{config['plant.kind']!r} does not read it"
+            )
         if key in controllers and not _uses(config, key):
             why = "has no TD" if key.startswith("td.") else "does not read it"
             warnings.append(
@@ -449,3 +524,16 @@ def unused_settings(config: Any) -> list[str]:
         if key.startswith("safety.") and key != "safety.enabled":
             warnings.append(f"--set {key}={config[key]!r} has no effect: safety.enabled is false")
     return warnings
+
+
+def payload_mode(config: Any) -> str:
+    """How the run takes the tool's weight off: ``"identify"``, ``"stored"`` or ``"off"``.
+
+    ``"auto"`` identifies when the plant's reading includes the tool's weight (its registry
+    entry says so: the MuJoCo plant's always does, the kinematic plant's with
+    ``sensor.tool_weight``), and is off otherwise.
+    """
+    mode = config["payload.compensation"]
+    if mode != "auto":
+        return mode
+    return "identify" if PLANTS.get(config["plant.kind"]).weighs_tool(config) else "off"

@@ -9,13 +9,14 @@ returns the metrics ``fr5-admittance polish`` reports.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from ..analysis.run_metrics import FORCE_METRIC_PHASES, RunMetrics
+from ..analysis.run_metrics import FORCE_METRIC_PHASES
 from ..config import Config
 from ..errors import Fr5AdmittanceError, InvalidParameter
 from ..ik import (
@@ -31,10 +32,11 @@ from ..ik.limits import AccelerationLimit
 from ..planning import Phase
 from ..plants.registry import PLANTS
 from ..robot import RobotModel, load_robot
-from ..runner import Runner
+from ..runner import Runner, true_force_block
+from ..stack.payload import Calibration, Payload, calibration_poses, check_poses
 from ..stack.stack import ControllerStack
 from ..stack.supervisor import Supervisor
-from .arm_settings import safety_settings
+from .arm_settings import payload_mode, safety_settings
 from .setup import (
     check_scenario_stability,
     controller_from,
@@ -47,6 +49,7 @@ from .setup import (
 
 __all__ = [
     "FORCE_METRIC_PHASES",
+    "TRUE_FORCE_KEYS",
     "build",
     "check_backends",
     "check_reachable",
@@ -54,6 +57,7 @@ __all__ = [
     "controller_from",
     "estimate",
     "initial_configuration",
+    "plan_calibration",
     "reaction_time",
     "stiffness_range",
     "summarise",
@@ -246,10 +250,75 @@ def build(
         dt,
         supervisor,
     )
+    mode = payload_mode(config)
+    if mode == "stored":
+        stack.payload = Payload(config["payload.mass"], tuple(config["payload.com"]))
+    calibration = None
+    if mode == "identify":
+        calibration = plan_calibration(config, robot, T_start, q0, workpiece)
     plant = PLANTS.get(config["plant.kind"]).builder(config, robot, workpiece)
     runner = Runner(stack, plant, config["sim.steady_window"], workpiece)
+    runner.calibration = calibration
     runner.warnings = warnings
     return runner
+
+
+#: Closest the tool tip may come to the planned part at a payload identification pose [m].
+CALIBRATION_CLEARANCE = 0.02
+
+
+def plan_calibration(
+    config: Config, robot: RobotModel, T_start: pin.SE3, q0: np.ndarray, workpiece
+) -> Calibration:
+    """The static poses of the payload identification, clear of the part.
+
+    From the path's first pose backed off ``payload.lift`` along the tool axis, the wrist
+    tilted by ``payload.tilt`` (:func:`~fr5_admittance.stack.payload.calibration_poses`).
+
+    Raises:
+        InvalidParameter: the lifted pose is out of reach, or a pose brings the tip within
+            :data:`CALIBRATION_CLEARANCE` of the planned part.
+    """
+    lift = config["payload.lift"]
+    T_lift = T_start * pin.SE3(np.eye(3), np.array([0.0, 0.0, -lift]))
+    try:
+        start = initial_configuration(robot, T_lift, "tool_tip", q0)
+    except InvalidParameter:
+        raise InvalidParameter(
+            "payload.lift",
+            lift,
+            "a lift the arm reaches from the path's first point (back along the tool axis)",
+        ) from None
+    limits = robot.limits
+    poses = calibration_poses(
+        start, limits.lower, limits.upper, config["payload.tilt"], config["ik.position_margin"]
+    )
+    tip, sensor = robot.frame_id("tool_tip"), robot.frame_id("ft_sensor")
+    rotations = []
+    for i, pose in enumerate(poses):
+        robot.update(pose)
+        rotations.append(robot.data.oMf[sensor].rotation.copy())
+        clearance = workpiece.nominal.signed_distance(robot.data.oMf[tip].translation)
+        if clearance < CALIBRATION_CLEARANCE:
+            raise InvalidParameter(
+                "payload.lift",
+                lift,
+                f"a lift that keeps the tool tip {CALIBRATION_CLEARANCE * 1e3:g} mm off the "
+                "part at every identification pose",
+                f"pose {i + 1} of {len(poses)} brings it to {clearance * 1e3:.0f} mm; raise "
+                "payload.lift or lower payload.tilt",
+            )
+    robot.update(q0)
+    try:
+        check_poses(rotations)
+    except InvalidParameter as error:
+        raise InvalidParameter(
+            "payload.tilt",
+            config["payload.tilt"],
+            "a wrist tilt whose poses tell the tool's mass and centre of mass apart",
+            error.hint,
+        ) from None
+    return Calibration(start, poses, max(2, round(config["payload.hold"] / config["sim.dt"])))
 
 
 def summarise(loop: Runner, steady_window: float | None = None) -> dict[str, Any]:
@@ -257,24 +326,27 @@ def summarise(loop: Runner, steady_window: float | None = None) -> dict[str, Any
 
     Every key is present; a metric the run did not get to is ``None`` (no steady window
     reached, never settled, never polished; no steady state at all unless the run
-    completed). ``steady_window`` [s], if it differs from the loop's, recomputes the metrics
-    from the log in memory with that window.
+    completed). The ``*_true_N`` keys are the force metrics of the plant's true contact force
+    along the tool (``None`` for a plant without truth). ``steady_window`` [s], if it differs
+    from the loop's, recomputes the metrics from the log in memory with that window.
     """
-    metrics = loop.metrics
+    metrics, true = loop.metrics, loop.true_metrics
     if metrics is None:
         raise Fr5AdmittanceError("the loop has not run: no metrics yet")
     if steady_window is not None and steady_window != metrics.steady_window:
-        fresh = RunMetrics(
-            metrics.force,
-            tuple(int(p) for p in FORCE_METRIC_PHASES),
-            int(Phase.POLISH),
-            metrics.pressing_end_time,
-            steady_window,
-            loop.robot.limits.lower,
-            loop.robot.limits.upper,
-            loop.robot.limits.velocity,
-        )
+        metrics, true = loop.new_metrics(steady_window), loop.new_metrics(steady_window)
         for block in loop.log.blocks():
-            fresh.add(block)
-        metrics = fresh
-    return metrics.summary(held=loop.log.meta.get("status", "completed") == "completed")
+            metrics.add(block)
+            if loop.has_truth(block):
+                true.add(true_force_block(block))
+    held = loop.log.meta.get("status", "completed") == "completed"
+    summary = metrics.summary(held=held)
+    true_summary = true.summary(held=held)
+    for key in TRUE_FORCE_KEYS:
+        value = true_summary[key.replace("_true", "")]
+        summary[key] = value if value is not None and math.isfinite(value) else None
+    return summary
+
+
+#: The force metrics of the true contact force, by the keys of the measured ones + ``_true``.
+TRUE_FORCE_KEYS = ("peak_true_N", "overshoot_true_N", "steady_state_band_true_N", "rms_true_N")

@@ -90,6 +90,7 @@ class ForceTorqueSensor:
             else 1.0 - math.exp(-2.0 * math.pi * self.cutoff_hz * self.dt)
         )
         self._noisy = bool(np.any(self.noise_std > 0.0))
+        self.seed = seed
         self._rng = np.random.default_rng(seed)
         self.corrupt: Corruption | None = None
         self.reset()
@@ -129,7 +130,13 @@ class ForceTorqueSensor:
         return None if self.cutoff_hz is None else 1.0 / (2.0 * math.pi * self.cutoff_hz)
 
     def reset(self, wrench_sensor: object = None) -> None:
-        """Restart at tick 0 with the delay line and filter holding ``wrench_sensor`` (6,)."""
+        """Restart at tick 0 with the delay line and filter holding ``wrench_sensor`` (6,).
+
+        A seeded sensor restarts its noise too: every run from a reset sees the same noise,
+        whatever the sensor read before (a payload identification, an earlier run).
+        """
+        if self.seed is not None:
+            self._rng = np.random.default_rng(self.seed)
         start = np.zeros(6) if wrench_sensor is None else _six("wrench_sensor", wrench_sensor)
         self.tick = 0
         self._drift_start = 0

@@ -38,6 +38,8 @@ __all__ = [
     "workpiece_from",
 ]
 
+#: Farthest a stored payload's centre of mass may be from the sensor [m] (the longest tool).
+MAX_PAYLOAD_COM = 0.5
 #: Bytes one value takes in the CSV log ("%.9g" and a comma), for the estimate.
 CSV_BYTES_PER_VALUE = 14
 
@@ -204,6 +206,7 @@ def validate(
             config["path.stepover"],
             f"<= path.width = {config['path.width']:g} [m]",
         )
+    _check_payload(config)
     warnings = _check_safety(config)
     if not allow_unstable:
         check_scenario_stability(config)
@@ -238,6 +241,20 @@ def _doubtful(config: Config) -> list[str]:
             f"({reach:g} m long): the tool never meets it"
         )
     return warnings
+
+
+def _check_payload(config: Config) -> None:
+    """Refuse a stored payload calibration that is not one."""
+    if config["payload.compensation"] != "stored":
+        return
+    com = config["payload.com"]
+    if len(com) != 3 or max(abs(c) for c in com) > MAX_PAYLOAD_COM:
+        raise InvalidParameter(
+            "payload.com",
+            list(com),
+            f"3 values [m], each within +-{MAX_PAYLOAD_COM:g} m (the centre of mass in the "
+            "sensor frame) for payload.compensation = 'stored'",
+        )
 
 
 def _check_safety(config: Config) -> list[str]:

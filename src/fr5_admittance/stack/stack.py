@@ -6,7 +6,8 @@ whether a kinematic model, a physics engine or the real FR5 answers. A tick is s
 in the order the data flows:
 
 1. :meth:`~ControllerStack.sense`: the tool tip of the measured joints (for the supervisor
-   and the log) and the pressing force along the tool axis;
+   and the log) and the pressing force along the tool axis, the tool's weight taken off
+   when the stack knows its :class:`~.payload.Payload`;
 2. :meth:`~ControllerStack.supervise`: the supervisor (a policy object) judges the reading
    (a bad one is replaced by the last good one), the force limit and the workspace box;
 3. :meth:`~ControllerStack.control_force`: the force controller's correction ``e`` along the
@@ -39,6 +40,7 @@ from ..ik import DiffIK, FrameTask
 from ..planning import Phase
 from ..planning.path import PolishingPath
 from ..robot import RobotModel
+from .payload import Payload
 from .record import (
     SAFETY_CLAMPED,
     SAFETY_HELD_READING,
@@ -70,6 +72,11 @@ class ControllerStack:
         dt: control period [s].
         supervisor: the safety supervisor; ``None`` runs with a passive one.
         tool_frame: the frame of the tool tip.
+        sensor_frame: the frame of the F/T sensor.
+
+    Attributes:
+        payload: the tool on the sensor, whose weight :meth:`sense` takes off each reading
+            (``None``: the readings are used as they come).
     """
 
     def __init__(
@@ -84,6 +91,7 @@ class ControllerStack:
         dt: float,
         supervisor: Supervisor | None = None,
         tool_frame: str = "tool_tip",
+        sensor_frame: str = "ft_sensor",
     ) -> None:
         self.robot, self.path, self.controller = robot, path, controller
         self.ik, self.frame_task, self.force = ik, frame_task, force
@@ -92,6 +100,8 @@ class ControllerStack:
         self.supervisor = supervisor if supervisor is not None else PassiveSupervisor()
         self.tool_frame = tool_frame
         self._tool_id = robot.frame_id(tool_frame)
+        self._sensor_id = robot.frame_id(sensor_frame)
+        self.payload: Payload | None = None
         self._measured = robot.model.createData()  # kinematics of the measured joints
         self.reset()
 
@@ -128,8 +138,8 @@ class ControllerStack:
         k = self.tick
         if k == self.targets.next_refill:
             self.targets.refill(k)
-        tip, f_raw = self.sense(observation)
-        f, flags = self.supervise(k, observation.wrench, f_raw, tip)
+        tip, f_raw, wrench = self.sense(observation)
+        f, flags = self.supervise(k, wrench, f_raw, tip)
         e, f_desired, phase, target, flags = self.control_force(k, f, flags)
         command = self.target(e, target)
         result, ik_us = self.solve(k)
@@ -157,22 +167,29 @@ class ControllerStack:
         self.tick = k + 1
         return self.q_cmd
 
-    def sense(self, observation) -> tuple[list[float], float]:
-        """Return the tool tip of the measured joints [m] and the pressing force [N].
+    def sense(self, observation) -> tuple[list[float], float, np.ndarray]:
+        """Return the measured tool tip [m], the pressing force [N] and the raw reading.
 
         The tip comes from the IK's own kinematics when the measured joints are the last
         command (an ideal servo: no second FK), else from an FK of its own. The pressing
-        force is ``-Fz`` in the sensor frame, whose z is the tool's.
+        force is ``-Fz`` in the sensor frame, whose z is the tool's, after the tool's weight
+        at the measured orientation is taken off (with a :attr:`payload`). The raw reading
+        is what the supervisor checks against the sensor's range.
         """
-        q = observation.q
+        q, wrench = observation.q, observation.wrench
         if q.tolist() == self._q_cmd_floats:
-            tip = self._p_cmd.tolist()
+            tip, data = self._p_cmd.tolist(), self.robot.data
         else:
             model, data = self.robot.model, self._measured
             pin.forwardKinematics(model, data, q)
             pin.updateFramePlacement(model, data, self._tool_id)
+            if self.payload is not None:
+                pin.updateFramePlacement(model, data, self._sensor_id)
             tip = data.oMf[self._tool_id].translation.tolist()
-        return tip, -observation.wrench.item(2)
+        if self.payload is None:
+            return tip, -wrench.item(2), wrench
+        weight = self.payload.wrench(data.oMf[self._sensor_id].rotation)
+        return tip, weight[2] - wrench.item(2), wrench
 
     def supervise(
         self, k: int, wrench: np.ndarray, f_raw: float, tip: list[float]

@@ -23,10 +23,10 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
-from ..errors import InvalidParameter, ModelError
-from ..robot.tool import PolishingTool
-from ..world import InclinedPlane, Plane, Surface
-from ..world.height_map import HeightMap
+from ...errors import InvalidParameter, ModelError
+from ...robot.tool import PolishingTool
+from ...world import InclinedPlane, Plane, Surface
+from ...world.height_map import HeightMap
 
 __all__ = [
     "ARM_BODIES",

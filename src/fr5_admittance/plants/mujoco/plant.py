@@ -4,7 +4,7 @@
 then one control period per ``step(q_cmd)``, each returning the joints and the F/T reading
 after it. Needs the optional extra ``mujoco`` (``pip install -e ".[mujoco]"``).
 
-What is simulated (the model is built by :mod:`.mujoco_model`):
+What is simulated (the model is built by :mod:`.model`):
 
 - **Arm**: ``robots/fr5_urdf/fr5.urdf`` through MuJoCo's own URDF import; link inertials are
   the URDF's (``inertia="urdf"``, 31.9 kg with the base) or the vendor manual's masses
@@ -15,13 +15,13 @@ What is simulated (the model is built by :mod:`.mujoco_model`):
 - **Joint servo**: a ``position`` actuator per joint, fed ``q_cmd`` (held over the period,
   after ``servo_delay_ticks`` of transport delay). Gains rule, per joint, at every
   :meth:`MujocoPlant.reset`: with ``I`` the diagonal of the joint-space inertia at ``q0``
-  (links + tool + armature :data:`~.mujoco_model.DEFAULT_ARMATURE`), the loop
+  (links + tool + armature :data:`~.model.DEFAULT_ARMATURE`), the loop
   ``I q'' = kp (q_cmd - q) - kv q'`` gets two real poles, the fast one
-  :data:`~.mujoco_model.FAST_POLE_RATIO` (10) times the slow one, placed so that its step
+  :data:`~.model.FAST_POLE_RATIO` (10) times the slow one, placed so that its step
   response reaches 63 % at ``tau`` (corrected for the physics step ``h`` so the discrete
   response matches the exactly discretised lag of the kinematic servo):
   ``kp = I / (tau_s tau_f)``, ``kv = I (1/tau_s + 1/tau_f)``, ``kv / kp = tau_s + tau_f ~ tau``
-  (:func:`~.mujoco_model.lag_gains`). Such a damping-dominated PD with armature behaves
+  (:func:`~.model.lag_gains`). Such a damping-dominated PD with armature behaves
   like the kinematic plant's first-order lag; ``servo_tau = 0`` asks for the stiffest
   well-behaved loop, ``tau = 2 h``. Measured (dt = h = 1 ms, small steps from home, every
   joint): 63 % at 1.08 tau (tau = 2 ms), 1.03 tau (4 ms), 1.005 tau (20 ms), no overshoot;
@@ -84,21 +84,21 @@ except ImportError as _error:  # pragma: no cover - depends on the environment
         "the MuJoCo plant needs the 'mujoco' package: pip install -e '.[mujoco]'"
     ) from _error
 
-from .._checks import count, finite_array, non_negative, one_of, positive
-from ..errors import InvalidParameter, ModelError, UnstableSettings
-from ..robot.fr5 import fr5_urdf_path
-from ..robot.tool import DEFAULT_TOOL_MASS, DEFAULT_TOOL_OFFSET, PolishingTool
-from ..sim.sensor import ForceTorqueSensor
-from ..world import DEFAULT_SLIP_SPEED, Surface
-from ..world.stiffness import as_stiffness
-from .mujoco_model import (
+from ..._checks import count, finite_array, non_negative, one_of, positive
+from ...errors import InvalidParameter, ModelError, UnstableSettings
+from ...robot.fr5 import fr5_urdf_path
+from ...robot.tool import DEFAULT_TOOL_MASS, DEFAULT_TOOL_OFFSET, PolishingTool
+from ...sim.sensor import ForceTorqueSensor
+from ...world import DEFAULT_SLIP_SPEED, Surface
+from ...world.stiffness import as_stiffness
+from ..plant import NO_TRUTH, Observation, Truth
+from .model import (
     ARM_JOINTS,
     DEFAULT_ARMATURE,
     TIP_TRAVEL,
     build_model,
     lag_gains,
 )
-from .plant import NO_TRUTH, Observation, Truth
 
 __all__ = [
     "INERTIA_KINDS",

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import count, finite_array, positive
-from ..errors import InvalidParameter
-from ..robot.fr5 import FR5_HOME, fr5_tool_down_configuration
+from ..._checks import count, finite_array, positive
+from ...errors import InvalidParameter
+from ...robot.fr5 import FR5_HOME, fr5_tool_down_configuration
 
 __all__ = [
     "StepResponse",

@@ -1,0 +1,265 @@
+"""The tool's weight on the F/T sensor: identified from static poses, then compensated.
+
+A real six-axis sensor under a polishing tool reads the tool's weight, and how much of it falls
+on each axis changes with the tool's orientation: along the tool axis it is
+``m g cos(angle)``. The stack takes it off every reading. In the sensor frame, at rest,
+
+    F = m R^T g + b_F,        M = c x (m R^T g) + b_M,
+
+with ``R`` the sensor's orientation in the world (from the measured joints), ``g`` gravity in
+the world, ``m`` the tool's mass, ``c`` its centre of mass in the sensor frame and ``b`` the
+sensor's offsets. :func:`identify_payload` fits ``m``, ``b_F`` (linear in them) and then ``c``,
+``b_M`` (linear once ``m`` is known) by least squares over readings at three or more
+orientations; :class:`Payload` gives the weight's wrench at any orientation, which the stack
+subtracts. :func:`calibration_poses` plans the orientations: the wrist tilted both ways about
+two axes and turned, from a pose lifted off the part.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidParameter
+
+__all__ = [
+    "GRAVITY_WORLD",
+    "Calibration",
+    "MIN_SINGULAR_RATIO",
+    "Payload",
+    "calibration_poses",
+    "check_poses",
+    "force_design",
+    "identify_payload",
+    "moment_design",
+]
+
+#: Gravity in the world frame [m/s^2] (z up).
+GRAVITY_WORLD = (0.0, 0.0, -9.81)
+#: Below this mass [kg] the tool's centre of mass is not sought (its moments are too small
+#: to tell it); the moment offsets are then the mean moment.
+MIN_MASS = 0.01
+#: The fit is refused when its design matrix's smallest singular value is below this share
+#: of its largest (orientations too alike to tell the centre of mass or the offsets apart).
+MIN_SINGULAR_RATIO = 0.01
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A tool on the sensor: what :func:`identify_payload` finds (or a stored calibration).
+
+    Attributes:
+        mass: the tool's mass below the sensor [kg].
+        com: its centre of mass in the sensor frame (3,) [m].
+        force_bias: the sensor's force offsets (3,) [N].
+        torque_bias: the sensor's moment offsets (3,) [N m].
+        residual: RMS of the force fit's residuals [N] (``None`` for a stored calibration).
+        poses: the orientations it was identified from (0: stored).
+    """
+
+    mass: float
+    com: tuple[float, float, float]
+    force_bias: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    torque_bias: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    residual: float | None = None
+    poses: int = 0
+
+    def wrench(self, R_world_sensor: np.ndarray) -> tuple[float, ...]:
+        """The reading the tool alone gives at orientation ``R_world_sensor``: ``(F, M)``."""
+        gx, gy, gz = GRAVITY_WORLD
+        m = self.mass
+        (xx, xy, xz), (yx, yy, yz), (zx, zy, zz) = R_world_sensor.tolist()
+        # the weight m g in sensor axes: R^T (m g)
+        fx = m * (xx * gx + yx * gy + zx * gz)
+        fy = m * (xy * gx + yy * gy + zy * gz)
+        fz = m * (xz * gx + yz * gy + zz * gz)
+        cx, cy, cz = self.com
+        bx, by, bz = self.force_bias
+        tx, ty, tz = self.torque_bias
+        return (
+            fx + bx,
+            fy + by,
+            fz + bz,
+            cy * fz - cz * fy + tx,
+            cz * fx - cx * fz + ty,
+            cx * fy - cy * fx + tz,
+        )
+
+    def compensate(self, wrench: np.ndarray, R_world_sensor: np.ndarray) -> np.ndarray:
+        """Return ``wrench`` (6,) less the tool's weight and the offsets at that orientation."""
+        return np.asarray(wrench, dtype=float) - np.array(self.wrench(R_world_sensor))
+
+    def as_dict(self) -> dict:
+        """The calibration as plain numbers (for a run's summary, or to store it)."""
+        return {
+            "mass_kg": self.mass,
+            "com_m": list(self.com),
+            "force_bias_N": list(self.force_bias),
+            "torque_bias_N_m": list(self.torque_bias),
+            "residual_N": self.residual,
+            "poses": self.poses,
+        }
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """A payload identification, run before the run (by ``Runner.calibrate``).
+
+    Attributes:
+        start: the joints it starts at, at rest, the tool clear of the part [rad].
+        poses: the static poses (:func:`calibration_poses`) [rad].
+        hold_ticks: ticks at rest at each pose (the second half is averaged).
+        speed: the fastest joint's speed between poses [rad/s].
+    """
+
+    start: np.ndarray
+    poses: list[np.ndarray]
+    hold_ticks: int
+    speed: float = 0.5
+
+    def moves(self, dt: float):
+        """Yield ``(command [rad], pose index or None)`` per tick: moves, then holds.
+
+        Between poses the joints follow a cosine blend (at rest at both ends) with the
+        fastest joint at about :attr:`speed`; at each pose the command is held
+        :attr:`hold_ticks` ticks, yielded with the pose's index.
+        """
+        q = np.asarray(self.start, dtype=float)
+        for i, pose in enumerate(self.poses):
+            span = float(np.max(np.abs(pose - q)))
+            ticks = max(1, math.ceil(0.5 * math.pi * span / (self.speed * dt)))
+            for k in range(1, ticks + 1):
+                s = 0.5 - 0.5 * math.cos(math.pi * k / ticks)
+                yield q + s * (pose - q), None
+            for _ in range(self.hold_ticks):
+                yield pose, i
+            q = pose
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    x, y, z = v
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def _solve(A: np.ndarray, b: np.ndarray, what: str, count: int) -> np.ndarray:
+    singular = np.linalg.svd(A, compute_uv=False)
+    if singular[-1] < MIN_SINGULAR_RATIO * singular[0]:
+        raise InvalidParameter(
+            "payload poses",
+            count,
+            "orientations that tell the tool's " + what + " apart",
+            f"the fit's condition is {singular[0] / max(singular[-1], 1e-300):.3g}: tilt the "
+            "wrist further (payload.tilt)",
+        )
+    solution, *_ = np.linalg.lstsq(A, b, rcond=None)
+    return solution
+
+
+def identify_payload(rotations: Sequence[np.ndarray], wrenches: Sequence[np.ndarray]) -> Payload:
+    """Fit the tool's mass, centre of mass and the sensor offsets (see the module doc).
+
+    Args:
+        rotations: the sensor's orientation in the world (3, 3) at each static pose.
+        wrenches: the reading (6,) ``[F, M]`` [N, N m] in the sensor frame at each pose.
+
+    Raises:
+        InvalidParameter: fewer than three poses, or orientations too alike for the fit.
+    """
+    n = len(rotations)
+    if n < 3 or len(wrenches) != n:
+        raise InvalidParameter("payload poses", n, "at least 3 orientations, one reading each")
+    g = np.array(GRAVITY_WORLD)
+    forces = np.array([np.asarray(w, dtype=float)[:3] for w in wrenches])
+    moments = np.array([np.asarray(w, dtype=float)[3:] for w in wrenches])
+    g_sensor = [np.asarray(R, dtype=float).T @ g for R in rotations]
+    # F_i = m (R_i^T g) + b_F: unknowns (m, b_F)
+    A = force_design(g_sensor)
+    x = _solve(A, forces.reshape(-1), "mass and force offsets", n)
+    mass, force_bias = float(x[0]), x[1:]
+    residual = float(np.sqrt(np.mean((A @ x - forces.reshape(-1)) ** 2)))
+    if abs(mass) < MIN_MASS:  # no tool to speak of: no centre of mass to find
+        com, torque_bias = np.zeros(3), moments.mean(axis=0)
+    else:
+        # M_i = c x (m R_i^T g) + b_M = -[m R_i^T g]x c + b_M: unknowns (c, b_M)
+        B = moment_design(g_sensor, mass)
+        y = _solve(B, moments.reshape(-1), "centre of mass and moment offsets", n)
+        com, torque_bias = y[:3], y[3:]
+    return Payload(
+        mass,
+        tuple(com.tolist()),
+        tuple(force_bias.tolist()),
+        tuple(torque_bias.tolist()),
+        residual,
+        n,
+    )
+
+
+def force_design(g_sensor: Sequence[np.ndarray]) -> np.ndarray:
+    """The force fit's matrix: rows ``[R_i^T g, I]`` for the unknowns ``(m, b_F)``."""
+    eye = np.eye(3)
+    return np.vstack([np.column_stack((gs, eye)) for gs in g_sensor])
+
+
+def moment_design(g_sensor: Sequence[np.ndarray], mass: float = 1.0) -> np.ndarray:
+    """The moment fit's matrix: rows ``[-[m R_i^T g]x, I]`` for the unknowns ``(c, b_M)``."""
+    eye = np.eye(3)
+    return np.vstack([np.hstack((-_skew(mass * np.asarray(gs)), eye)) for gs in g_sensor])
+
+
+def check_poses(rotations: Sequence[np.ndarray]) -> None:
+    """Refuse orientations too alike for :func:`identify_payload` (before moving the arm).
+
+    Raises:
+        InvalidParameter: the fits' matrices are ill-conditioned (see :data:`MIN_SINGULAR_RATIO`).
+    """
+    g = np.array(GRAVITY_WORLD)
+    g_sensor = [np.asarray(R, dtype=float).T @ g for R in rotations]
+    _solve(
+        force_design(g_sensor), np.zeros(3 * len(g_sensor)), "mass and force offsets", len(g_sensor)
+    )
+    _solve(
+        moment_design(g_sensor),
+        np.zeros(3 * len(g_sensor)),
+        "centre of mass and moment offsets",
+        len(g_sensor),
+    )
+
+
+def calibration_poses(
+    q_start: np.ndarray, lower: np.ndarray, upper: np.ndarray, tilt: float, margin: float
+) -> list[np.ndarray]:
+    """The static poses of an identification: the last three joints moved from ``q_start``.
+
+    Seven poses: the start; the second-last joint (the wrist's tilt) by ``+-tilt``; the
+    third-last by ``+-tilt``; and the tilt again with the last joint (the tool's spin) turned
+    a quarter turn, so gravity falls along every sensor axis. Each pose is kept ``margin``
+    [rad] inside the joint limits (a move that would leave them is mirrored).
+    """
+    q_start = np.asarray(q_start, dtype=float)
+    n = q_start.size
+    if n < 3:
+        raise InvalidParameter("robot joints", n, "at least 3 (a wrist) for payload poses")
+    wrist, tilt_joint, spin = n - 3, n - 2, n - 1
+    moves = [
+        {},
+        {tilt_joint: tilt},
+        {tilt_joint: -tilt},
+        {wrist: tilt},
+        {wrist: -tilt},
+        {tilt_joint: tilt, spin: 0.5 * math.pi},
+        {tilt_joint: -tilt, spin: -0.5 * math.pi},
+    ]
+    low, high = np.asarray(lower) + margin, np.asarray(upper) - margin
+    poses = []
+    for move in moves:
+        q = q_start.copy()
+        for joint, delta in move.items():
+            value = q[joint] + delta
+            if not low[joint] <= value <= high[joint]:
+                value = q[joint] - delta  # the other way round
+            q[joint] = min(max(value, low[joint]), high[joint])
+        poses.append(q)
+    return poses
