@@ -189,12 +189,24 @@ class Runner:
     def calibrate(self) -> Payload:
         """Identify the tool on the sensor from static poses; give it to the stack; return it.
 
-        The plant is reset to the :attr:`calibration`'s start, moved through its poses
-        and held at each; the readings of the second half of each hold, with the sensor's
-        orientation from the measured joints, go to
+        The readings of :meth:`static_readings` at the :attr:`calibration`'s poses go to
         :func:`~fr5_admittance.stack.payload.identify_payload`. The run itself then starts
-        from a fresh reset at the path's start. Only the plant protocol is used: the
-        stack's own kinematics give the orientations.
+        from a fresh reset at the path's start.
+        """
+        payload = identify_payload(*self.static_readings(self.calibration))
+        self.stack.payload = payload
+        return payload
+
+    def static_readings(self, calibration: Calibration) -> tuple[list, list]:
+        """Hold the arm at each of ``calibration``'s poses; return the orientations and readings.
+
+        The plant is reset to the calibration's start, moved through its poses and held at
+        each; the mean reading of the second half of each hold is returned with the sensor's
+        orientation from the mean measured joints (the stack's own kinematics: only the
+        plant protocol is used).
+
+        Returns:
+            ``(rotations, wrenches)``: per pose, ``R_world_sensor`` (3, 3) and the reading (6,).
 
         Raises:
             Fr5AdmittanceError: a reading was not finite, or the tool touched the part (as
@@ -202,8 +214,7 @@ class Runner:
         """
         import pinocchio as pin  # here: a settings check imports this module, not Pinocchio
 
-        calibration, plant = self.calibration, self.plant
-        robot = self.robot
+        plant, robot = self.plant, self.robot
         data = robot.model.createData()
         sensor = robot.frame_id("ft_sensor")
         plant.reset(calibration.start)
@@ -228,9 +239,7 @@ class Runner:
             pin.framesForwardKinematics(robot.model, data, np.mean([o.q for o in kept], axis=0))
             rotations.append(data.oMf[sensor].rotation.copy())
             wrenches.append(wrench)
-        payload = identify_payload(rotations, wrenches)
-        self.stack.payload = payload
-        return payload
+        return rotations, wrenches
 
     def _record_status(self) -> None:
         sup = self.stack.supervisor

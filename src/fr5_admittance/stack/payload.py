@@ -145,7 +145,15 @@ def _skew(v: np.ndarray) -> np.ndarray:
 
 
 def _solve(A: np.ndarray, b: np.ndarray, what: str, count: int) -> np.ndarray:
-    singular = np.linalg.svd(A, compute_uv=False)
+    """Least squares ``A x = b``; refused if the columns are too close to dependent.
+
+    The columns are scaled to unit length first, so the test does not depend on the units or
+    the tool's mass.
+    """
+    scale = np.linalg.norm(A, axis=0)
+    scale[scale == 0.0] = 1.0
+    scaled = A / scale
+    singular = np.linalg.svd(scaled, compute_uv=False)
     if singular[-1] < MIN_SINGULAR_RATIO * singular[0]:
         raise InvalidParameter(
             "payload poses",
@@ -154,8 +162,8 @@ def _solve(A: np.ndarray, b: np.ndarray, what: str, count: int) -> np.ndarray:
             f"the fit's condition is {singular[0] / max(singular[-1], 1e-300):.3g}: tilt the "
             "wrist further (payload.tilt)",
         )
-    solution, *_ = np.linalg.lstsq(A, b, rcond=None)
-    return solution
+    solution, *_ = np.linalg.lstsq(scaled, b, rcond=None)
+    return solution / scale
 
 
 def identify_payload(rotations: Sequence[np.ndarray], wrenches: Sequence[np.ndarray]) -> Payload:

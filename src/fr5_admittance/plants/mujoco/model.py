@@ -9,7 +9,8 @@ is added with ``mujoco.MjSpec`` edits, never a second hand-written robot descrip
   PolishingTool` (sensor disk + spindle + pad), sites ``ft_sensor`` (at the flange, the sensor
   frame) and ``tool_tip``, ``force``/``torque`` sensors at ``ft_sensor``; below it the sprung
   tip (see :func:`_add_tool`): the contact compliance in N/m;
-- the workpiece: the world surface as static geometry (see :func:`add_workpiece`);
+- the workpiece: a static box for flat parts, a contact patch the plant keeps tangent to
+  the surface under the tip for curved ones (see :func:`add_workpiece`);
 - one explicit contact pair, tip sphere against the part, frictionless (the plant applies the
   friction): no other geometry collides.
 """
@@ -37,6 +38,7 @@ __all__ = [
     "MANUAL_MASSES",
     "ModelIndex",
     "build_model",
+    "patch_pose",
     "lag_gains",
     "t63_ratio",
 ]
@@ -63,7 +65,8 @@ FAST_POLE_RATIO = 10.0
 #: The tip-part contact: stiff (near-rigid impedance), so the tip's spring is the compliance.
 CONTACT_TIMECONST = 0.002  # [s], raised to 2 physics steps if the timestep is longer
 CONTACT_SOLIMP = (0.99, 0.999, 0.0005, 0.5, 2.0)
-PART_THICKNESS = 0.04  # [m] the box / height-field base under the surface
+PART_THICKNESS = 0.04  # [m] the box under the surface
+PATCH_HALF_SIZE = 0.02  # [m] half the side of the contact patch of curved parts
 TIP_TRAVEL = 0.05  # [m] how far the sprung tip can be pushed into the tool
 MIN_HEIGHT_RANGE = 1e-9  # [m] a height field flatter than this is built as a box
 
@@ -114,6 +117,8 @@ class ModelIndex:
         part_geom: the part's geometry.
         sensor_site: the ``ft_sensor`` site.
         tip_site: the ``tool_tip`` site (on the rigid tool: the undeflected tip).
+        patch_mocap: the mocap index of a curved part's contact patch (``None``: a static
+            box).
         force_adr: sensordata address of the force sensor (3 values).
         torque_adr: sensordata address of the torque sensor (3 values).
     """
@@ -127,6 +132,7 @@ class ModelIndex:
     part_geom: int
     sensor_site: int
     tip_site: int
+    patch_mocap: int | None
     force_adr: int
     torque_adr: int
 
@@ -284,51 +290,73 @@ def add_workpiece(
     surface: Surface,
     region: tuple[float, float, float, float],
     spacing: float,
-) -> None:
-    """Add the part as static geometry in the world.
+) -> bool:
+    """Add the part to the world; return whether it is a moving contact patch.
 
-    Flat parts (:class:`Plane`, :class:`InclinedPlane`): a box whose top face is the surface
-    over ``region``. Other surfaces: a height field sampled from ``surface.height`` on a grid
-    of at most ``spacing`` over ``region`` (not a mesh: MuJoCo collides meshes as their convex
-    hulls, so troughs and waves would fill in); the height field is piecewise linear between
-    the samples (sag ``spacing^2 / (8 R)`` on a radius ``R``).
+    Flat parts (:class:`Plane`, :class:`InclinedPlane`): a static box whose top face is the
+    surface over ``region``. Curved parts (cylinders, the paper's slope and sine under the
+    path, height maps): a **contact patch**, a box on a mocap body that the plant lays, before
+    every physics step, tangent to the real surface at the point nearest the tip sphere's
+    centre (:func:`patch_pose`). The tip then meets the surface with its exact height and
+    normal, to second order over the sphere's footprint, and MuJoCo's smooth sphere-box
+    contact. Not a height field: measured on the paper's sine at 0.1 m/s, a height field
+    dropped the contact for single physics steps at its cell seams (21 of 20,000 steps with a
+    2 mm tip on 2 mm cells, more on finer cells) and gave contact normals off the surface's
+    (the true force's axial part twice the spring's swing); not a mesh: MuJoCo collides
+    meshes as their convex hulls, so troughs and waves would fill in. ``spacing`` is kept
+    for a drawn copy of curved parts: none is built (the plant draws nothing).
     """
     x0, x1, y0, y1 = region
-    geom = spec.worldbody.add_geom()
+    flat = isinstance(surface, (Plane, InclinedPlane))
+    if not flat:
+        R, p = np.array(surface.R_world_part), np.array(surface.p_world_part)
+        gx, gy = np.meshgrid(np.linspace(x0, x1, 5), np.linspace(y0, y1, 5))
+        heights = np.asarray(surface.height(gx, gy), dtype=float)
+        flat_height = float(heights.max() - heights.min()) < MIN_HEIGHT_RANGE
+    geom_parent = spec.worldbody
+    if not flat and not flat_height:
+        patch = spec.worldbody.add_body()
+        patch.name = "part_patch"
+        patch.mocap = True
+        geom_parent = patch
+    geom = geom_parent.add_geom()
     geom.name = "part_geom"
     geom.contype = geom.conaffinity = 0
     geom.rgba = [0.55, 0.6, 0.65, 1.0]
-    if isinstance(surface, (Plane, InclinedPlane)):
+    geom.type = mujoco.mjtGeom.mjGEOM_BOX
+    if flat:
         R, p = _plane_frame(surface)
         corners = surface.point_world(np.array([x0, x1, x0, x1]), np.array([y0, y0, y1, y1]))
         uv = (corners - p) @ R[:, :2]
         (u0, v0), (u1, v1) = uv.min(axis=0), uv.max(axis=0)
-        geom.type = mujoco.mjtGeom.mjGEOM_BOX
         geom.size = [0.5 * (u1 - u0), 0.5 * (v1 - v0), 0.5 * PART_THICKNESS]
         local = np.array([0.5 * (u0 + u1), 0.5 * (v0 + v1), -0.5 * PART_THICKNESS])
-    else:
-        R, p = np.array(surface.R_world_part), np.array(surface.p_world_part)
-        nx = max(2, int(math.ceil((x1 - x0) / spacing - 1e-9)) + 1)
-        ny = max(2, int(math.ceil((y1 - y0) / spacing - 1e-9)) + 1)
-        gx, gy = np.meshgrid(np.linspace(x0, x1, nx), np.linspace(y0, y1, ny))
-        heights = np.asarray(surface.height(gx, gy), dtype=float)  # rows along y, as MuJoCo
-        low, high = float(heights.min()), float(heights.max())
-        if high - low < MIN_HEIGHT_RANGE:
-            geom.type = mujoco.mjtGeom.mjGEOM_BOX
-            geom.size = [0.5 * (x1 - x0), 0.5 * (y1 - y0), 0.5 * PART_THICKNESS]
-            local = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1), low - 0.5 * PART_THICKNESS])
-        else:
-            field = spec.add_hfield()
-            field.name = "part_hfield"
-            field.nrow, field.ncol = ny, nx
-            # MuJoCo rescales the data to [0, 1]; given so already, the heights stay exact
-            field.size = [0.5 * (x1 - x0), 0.5 * (y1 - y0), high - low, PART_THICKNESS]
-            field.userdata = ((heights - low) / (high - low)).ravel().tolist()
-            geom.type = mujoco.mjtGeom.mjGEOM_HFIELD
-            geom.hfieldname = "part_hfield"
-            local = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1), low])
+    elif flat_height:
+        geom.size = [0.5 * (x1 - x0), 0.5 * (y1 - y0), 0.5 * PART_THICKNESS]
+        low = float(heights.min())
+        local = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1), low - 0.5 * PART_THICKNESS])
+    else:  # the patch: its frame is its top face's centre (placed by the plant)
+        geom.size = [PATCH_HALF_SIZE, PATCH_HALF_SIZE, 0.5 * PART_THICKNESS]
+        geom.pos = [0.0, 0.0, -0.5 * PART_THICKNESS]
+        return True
     geom.pos = (p + R @ local).tolist()
     geom.quat = _quat(R).tolist()
+    return False
+
+
+def patch_pose(surface: Surface, centre: tuple[float, float, float]) -> tuple[tuple, tuple]:
+    """The contact patch's pose for the tip sphere at ``centre``: ``(position, quaternion)``.
+
+    Its top face's centre at the surface point nearest ``centre``, its z along the outward
+    normal there (the shortest rotation from world z; MuJoCo's ``w, x, y, z`` order).
+    """
+    x, y, z = centre
+    d, nx, ny, nz = surface.distance_normal_xyz(x, y, z)
+    w = 1.0 + nz
+    if w < 1e-9:  # the normal points straight down: half a turn about x
+        return (x - d * nx, y - d * ny, z - d * nz), (0.0, 1.0, 0.0, 0.0)
+    scale = 1.0 / math.sqrt(w * w + ny * ny + nx * nx)
+    return (x - d * nx, y - d * ny, z - d * nz), (w * scale, -ny * scale, nx * scale, 0.0)
 
 
 def build_model(
@@ -375,7 +403,7 @@ def build_model(
         actuator.gainprm, actuator.biasprm = gain, bias
         actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
     _add_tool(spec, tool, tip_radius, tip_mass, stiffness, damping, timestep)
-    add_workpiece(spec, surface, _region_of(surface, region), hfield_spacing)
+    patched = add_workpiece(spec, surface, _region_of(surface, region), hfield_spacing)
     pair = spec.add_pair()
     pair.name = "tool_part"
     pair.geomname1 = "tool_tip_sphere"
@@ -401,6 +429,7 @@ def build_model(
         part_geom=model.geom("part_geom").id,
         sensor_site=model.site("ft_sensor").id,
         tip_site=model.site("tool_tip").id,
+        patch_mocap=int(model.body_mocapid[model.body("part_patch").id]) if patched else None,
         force_adr=int(model.sensor_adr[model.sensor("ft_force").id]),
         torque_adr=int(model.sensor_adr[model.sensor("ft_torque").id]),
     )

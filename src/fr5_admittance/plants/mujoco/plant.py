@@ -23,7 +23,7 @@ What is simulated (the model is built by :mod:`.model`):
   ``kp = I / (tau_s tau_f)``, ``kv = I (1/tau_s + 1/tau_f)``, ``kv / kp = tau_s + tau_f ~ tau``
   (:func:`~.model.lag_gains`). Such a damping-dominated PD with armature behaves
   like the kinematic plant's first-order lag; ``servo_tau = 0`` asks for the stiffest
-  well-behaved loop, ``tau = 2 h``. Measured (dt = h = 1 ms, small steps from home, every
+  well-behaved loop, ``tau = max(2 h, 2 ms)`` (:data:`STIFF_TAU`). Measured (dt = h = 1 ms, small steps from home, every
   joint): 63 % at 1.08 tau (tau = 2 ms), 1.03 tau (4 ms), 1.005 tau (20 ms), no overshoot;
   the other joints move by at most 7 % of the step (inertial coupling). The URDF's effort
   limits (150 N m j1..j3, 28 N m j4..j6) are off by default (``torque_limits``): a lag fed a
@@ -52,8 +52,9 @@ What is simulated (the model is built by :mod:`.model`):
   sensor before payload compensation. That raw reading goes through a
   :class:`~fr5_admittance.sim.sensor.ForceTorqueSensor` (delay, bias, noise, low-pass), the
   same pipeline as the kinematic plant's.
-- **Workpiece**: the world :class:`~fr5_admittance.world.Surface` over a part-frame region as
-  static geometry: planes a box, anything else a height field.
+- **Workpiece**: the world :class:`~fr5_admittance.world.Surface`: planes a static box over a
+  part-frame region; curved parts a contact patch, a box the plant lays tangent to the real
+  surface under the tip before every physics step (see :func:`.model.add_workpiece`).
 - **Truth**: the force on the tool (world): the tip body's external force ``cfrc_ext``,
   i.e. the contacts plus the friction applied (equal to ``mj_contactForce`` summed + the
   friction: :meth:`MujocoPlant.summed_contact_force`, held equal by a test; ``cfrc_ext``
@@ -98,11 +99,13 @@ from .model import (
     TIP_TRAVEL,
     build_model,
     lag_gains,
+    patch_pose,
 )
 
 __all__ = [
     "INERTIA_KINDS",
     "MAX_PHYSICS_STEP",
+    "STIFF_TAU",
     "STIFF_TAU_STEPS",
     "MujocoPlant",
     "MujocoSettings",
@@ -110,7 +113,12 @@ __all__ = [
 
 INERTIA_KINDS = ("urdf", "manual")
 MAX_PHYSICS_STEP = 1e-3  # [s] the default physics step is the longest that divides dt under it
-STIFF_TAU_STEPS = 2.0  # servo_tau = 0: the lag of this many physics steps
+STIFF_TAU_STEPS = 2.0  # servo_tau = 0: the lag of this many physics steps, and at least
+#: STIFF_TAU [s]: stiffer loops need gains so high that MuJoCo's force sensors (which use the
+#: explicit acceleration) part from its implicit integration. Measured on the paper's sine at
+#: 0.1 ms steps: the sensor minus the contact force followed the tool's acceleration as if
+#: 5.4 kg moved (tau = 0.2 ms), 2.2 kg (1 ms), 1.55 kg (3 ms); the tool is 1.2 kg.
+STIFF_TAU = 0.002
 SPRING_STEP_LIMIT = 0.5  # [-] largest omega * h of the sprung tip (MuJoCo's springs: explicit)
 DAMPER_STEP_LIMIT = 2.0  # [-] largest b * h / m of the sprung tip against the stiff contact
 ABSOLUTE_DT_TOLERANCE = 1e-9  # [s] timestep * substeps must equal dt to this
@@ -136,7 +144,7 @@ class MujocoSettings:
             the choice changes little: the gains follow the inertia at each reset.
         armature: joint armature j1..j6 [kg m^2] (the reflected rotor inertia).
         servo_tau: joint-loop time constant [s]; 0 = the stiffest well-behaved loop
-            (``2 * timestep``).
+            (``2 * timestep``, at least :data:`STIFF_TAU`).
         servo_delay_ticks: transport delay of the joint command [ticks].
         torque_limits: clamp the servo torques at the URDF's effort limits (off: see the
             module doc).
@@ -221,7 +229,7 @@ class MujocoSettings:
             raise InvalidParameter("armature", self.armature, ">= 0 [kg m^2] per joint")
         put(self, "armature", tuple(armature.tolist()))
         tau = non_negative("servo_tau", self.servo_tau, "s")
-        put(self, "tau", tau if tau > 0.0 else STIFF_TAU_STEPS * timestep)
+        put(self, "tau", tau if tau > 0.0 else max(STIFF_TAU_STEPS * timestep, STIFF_TAU))
         for name in ("servo_delay_ticks", "sensor_delay_ticks"):
             put(self, name, count(name, getattr(self, name), 0))
         if not callable(self.contact_stiffness):
@@ -375,6 +383,11 @@ class MujocoPlant:
         if ix.torque_adr != ix.force_adr + 3:
             raise ModelError("the force and torque sensors are not next to each other")
         self._ft = d.sensordata[ix.force_adr : ix.force_adr + 6]
+        self._patch = ix.patch_mocap
+        self._tip_centre = d.xpos[ix.tip_body]
+        if ix.patch_mocap is not None:
+            self._patch_pos = d.mocap_pos[ix.patch_mocap]
+            self._patch_quat = d.mocap_quat[ix.patch_mocap]
 
     # ---- the plant protocol --------------------------------------------------------------
 
@@ -397,6 +410,9 @@ class MujocoPlant:
         self._set_gains()
         mujoco.mj_kinematics(m, d)
         self._qpos[ix.tip_qpos] = self._rest_deflection()
+        if self._patch is not None:
+            mujoco.mj_kinematics(m, d)
+            self._place_patch()
         mujoco.mj_forward(m, d)
         self._line = [q0.copy() for _ in range(self.settings.servo_delay_ticks + 1)]
         self._head = 0
@@ -423,13 +439,18 @@ class MujocoPlant:
             self._apply_friction()
         ax, ay, az = self._tip_pos.tolist()
         substeps = self.settings.substeps
+        patched = self._patch is not None
         if substeps == 1:
+            if patched:
+                self._place_patch()
             mujoco.mj_step(m, d)
             f0, f1, f2, t0, t1, t2 = self._ft.tolist()
             force = self._tip_force.tolist()
         else:  # the means over the period of what MuJoCo applied in each physics step
             ft, tip_force = np.zeros(6), np.zeros(3)
             for _ in range(substeps):
+                if patched:
+                    self._place_patch()
                 mujoco.mj_step(m, d)
                 ft += self._ft
                 tip_force += self._tip_force
@@ -534,6 +555,12 @@ class MujocoPlant:
     def _check_model(self) -> None:
         if self.model is None:
             raise InvalidParameter("plant", "closed", "an open plant", "close() was called")
+
+    def _place_patch(self) -> None:
+        """Lay a curved part's contact patch tangent to it under the tip sphere's centre."""
+        position, quaternion = patch_pose(self.surface, self._tip_centre.tolist())
+        self._patch_pos[:] = position
+        self._patch_quat[:] = quaternion
 
     def _set_gains(self) -> None:
         """kp, kv per joint from the joint-space inertia at the current joints."""
