@@ -125,7 +125,8 @@ def test_payload_identified_and_compensated(plant):
     rotations, wrenches = quiet.static_readings(Calibration(start, _reorientation(start), 40))
     raw = max(np.linalg.norm(w[:3]) for w in wrenches)
     assert raw == pytest.approx(TOOL_MASS * 9.81, rel=0.01)  # it read the weight
-    left = [np.linalg.norm(payload.compensate(w, R)[:3]) for R, w in zip(rotations, wrenches)]
+    pairs = zip(rotations, wrenches, strict=True)
+    left = [np.linalg.norm(payload.compensate(w, R)[:3]) for R, w in pairs]
     assert max(left) < 0.3, left
 
 

@@ -15,21 +15,20 @@ What is simulated (the model is built by :mod:`.model`):
 - **Joint servo**: a ``position`` actuator per joint, fed ``q_cmd`` (held over the period,
   after ``servo_delay_ticks`` of transport delay). Gains rule, per joint, at every
   :meth:`MujocoPlant.reset`: with ``I`` the diagonal of the joint-space inertia at ``q0``
-  (links + tool + armature :data:`~.model.DEFAULT_ARMATURE`), the loop
-  ``I q'' = kp (q_cmd - q) - kv q'`` gets two real poles, the fast one
-  :data:`~.model.FAST_POLE_RATIO` (10) times the slow one, placed so that its step
-  response reaches 63 % at ``tau`` (corrected for the physics step ``h`` so the discrete
-  response matches the exactly discretised lag of the kinematic servo):
-  ``kp = I / (tau_s tau_f)``, ``kv = I (1/tau_s + 1/tau_f)``, ``kv / kp = tau_s + tau_f ~ tau``
-  (:func:`~.model.lag_gains`). Such a damping-dominated PD with armature behaves
-  like the kinematic plant's first-order lag; ``servo_tau = 0`` asks for the stiffest
-  well-behaved loop, ``tau = max(2 h, 2 ms)`` (:data:`STIFF_TAU`). Measured (dt = h = 1 ms, small steps from home, every
-  joint): 63 % at 1.08 tau (tau = 2 ms), 1.03 tau (4 ms), 1.005 tau (20 ms), no overshoot;
-  the other joints move by at most 7 % of the step (inertial coupling). The URDF's effort
-  limits (150 N m j1..j3, 28 N m j4..j6) are off by default (``torque_limits``): a lag fed a
-  staircase of commands needs impulsive torques at each step, and clamped torques make
-  MuJoCo's implicit integration disagree with its own force sensors (measured: a 3.7 N false
-  Fz at 8 ms periods, 20 mm/s).
+  (links + tool + armature :data:`~.model.DEFAULT_ARMATURE`), the loop ``I q'' = kp (q_cmd - q)
+  - kv q'`` gets two real poles, the fast one :data:`~.model.FAST_POLE_RATIO` (10) times the
+  slow one, placed so that its step response reaches 63 % at ``tau`` (corrected for the physics
+  step ``h`` so the discrete response matches the exactly discretised lag of the kinematic
+  servo): ``kp = I / (tau_s tau_f)``, ``kv = I (1/tau_s + 1/tau_f)``, ``kv / kp = tau_s + tau_f
+  ~ tau`` (:func:`~.model.lag_gains`). Such a damping-dominated PD with armature behaves like
+  the kinematic plant's first-order lag; ``servo_tau = 0`` asks for the stiffest well-behaved
+  loop, ``tau = max(2 h, 2 ms)`` (:data:`STIFF_TAU`). Measured (dt = h = 1 ms, small steps from
+  home, every joint): 63 % at 1.08 tau (tau = 2 ms), 1.03 tau (4 ms), 1.005 tau (20 ms), no
+  overshoot; the other joints move by at most 7 % of the step (inertial coupling). The URDF's
+  effort limits (150 N m j1..j3, 28 N m j4..j6) are off by default (``torque_limits``): a lag
+  fed a staircase of commands needs impulsive torques at each step, and clamped torques make
+  MuJoCo's implicit integration disagree with its own force sensors (measured: a 3.7 N false Fz
+  at 8 ms periods, 20 mm/s).
 - **Tool**: a rigid body welded at the flange with sites ``ft_sensor`` (the flange, our sensor
   frame) and ``tool_tip`` (the undeflected tip), and below it the **sprung tip**: a light body
   (``tip_mass``) on a slide joint along the tool z with stiffness ``contact_stiffness`` [N/m]
