@@ -4,24 +4,23 @@ from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 import pytest
 
-mujoco = pytest.importorskip("mujoco")
-
-from fr5_admittance.errors import InvalidParameter, UnstableSettings  # noqa: E402
-from fr5_admittance.plants import NO_TRUTH, Plant  # noqa: E402
-from fr5_admittance.plants.mujoco import MujocoPlant, MujocoSettings  # noqa: E402
-from fr5_admittance.plants.mujoco.measure import (  # noqa: E402
+from fr5_admittance.errors import InvalidParameter, UnstableSettings
+from fr5_admittance.plants import NO_TRUTH, Plant
+from fr5_admittance.plants.mujoco import MujocoPlant, MujocoSettings
+from fr5_admittance.plants.mujoco.measure import (
     measure_step_response,
     measure_stiffness,
     tool_down_joints,
 )
-from fr5_admittance.plants.mujoco.model import MANUAL_MASSES, lag_gains, t63_ratio  # noqa: E402
-from fr5_admittance.robot import FR5_HOME, load_fr5  # noqa: E402
-from fr5_admittance.sim.sensor import ForceTorqueSensor  # noqa: E402
-from fr5_admittance.sim.servo import JointServo  # noqa: E402
-from fr5_admittance.world import (  # noqa: E402
+from fr5_admittance.plants.mujoco.model import MANUAL_MASSES, lag_gains, t63_ratio
+from fr5_admittance.robot import FR5_HOME, load_fr5
+from fr5_admittance.sim.sensor import ForceTorqueSensor
+from fr5_admittance.sim.servo import JointServo
+from fr5_admittance.world import (
     CylinderSection,
     HeightMap,
     InclinedPlane,
