@@ -168,6 +168,36 @@ def test_an_output_folder_that_cannot_be_written(command, target, files, capsys,
     _refused([*argv, "--out", str(out[target])], capsys, tmp_path, "--out", str(out[target]))
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["polish", "--out", ""],
+        ["paper", "--out", " "],
+        ["demo", "--out", ""],
+        ["paper", "--config", ""],
+        ["replay", "log.npz", "--html", ""],
+    ],
+)
+def test_an_empty_path_is_refused_not_read_as_the_working_folder(argv, capsys, tmp_path):
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exit_.value.code == 2
+    assert len(err) == 1 and "is empty: expected a path" in err[0] and argv[-2] in err[0], err
+
+
+def test_a_broken_matplotlib_backend_is_refused_before_running(tmp_path):
+    env = {**os.environ, "MPLBACKEND": "no-such-backend"}
+    argv = ["paper", "--set", "sim.duration=0.6", "--out", str(tmp_path / "out")]
+    done = subprocess.run(
+        [sys.executable, "-m", "fr5_admittance", *argv], env=env, capture_output=True, text=True
+    )
+    err = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and done.stdout == "", done
+    assert len(err) == 1 and "MPLBACKEND='no-such-backend'" in err[0] and "agg" in err[0], err
+    assert not (tmp_path / "out").exists()
+
+
 def _real_log(tmp_path):
     from fr5_admittance.commands.polish import run_polish
 

@@ -66,6 +66,17 @@ def test_log_csv_false_writes_no_csv_and_log_every_thins_the_log(tmp_path, capsy
     assert meta["every"] == 10 and len(channels["t"]) == -(-summary["ticks"] // 10)
 
 
+def test_a_rerun_replaces_every_file_of_the_earlier_run(tmp_path, capsys):
+    folder = tmp_path / "fr5-experiment-fr5-kinematic-TDAAC"
+    keep = folder / "notes.txt"  # not ours: never touched
+    assert main(_argv(tmp_path)) == 0
+    keep.write_text("mine\n")
+    assert main(_argv(tmp_path, "log.csv=false")) == 0
+    summary = json.loads(capsys.readouterr().out.splitlines()[-1])
+    assert {p.name for p in folder.iterdir()} == (LAYOUT - {"log.csv"}) | {"notes.txt"}
+    assert "log_csv" not in summary["files"] and keep.read_text() == "mine\n"
+
+
 def test_a_deferred_interrupt_waits_for_the_step_in_hand():
     with DeferredInterrupt() as interrupt:
         os.kill(os.getpid(), signal.SIGINT)

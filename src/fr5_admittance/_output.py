@@ -9,6 +9,7 @@ so a command can say exactly which files it saved.
 
 from __future__ import annotations
 
+import argparse
 import errno
 import os
 import re
@@ -28,6 +29,13 @@ def safe_name(text: str) -> str:
 
 def _reason(error: OSError) -> str:
     return error.strerror or errno.errorcode.get(error.errno or 0, str(error))
+
+
+def path_argument(value: str) -> Path:
+    """``type=`` for path options: an empty or blank path is refused, not read as ``.``."""
+    if not value.strip():
+        raise argparse.ArgumentTypeError(f"{value!r} is empty: expected a path")
+    return Path(value)
 
 
 def check_folder(folder: str | Path, what: str = "--out") -> Path:

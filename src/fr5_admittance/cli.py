@@ -16,7 +16,7 @@ import sys
 import threading
 from collections.abc import Sequence
 
-from .errors import Fr5AdmittanceError
+from .errors import ConfigError, Fr5AdmittanceError
 
 __all__ = ["build_parser", "main"]
 
@@ -55,6 +55,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _check_environment() -> None:
+    """Refuse an environment that would break a command half-way (before any work)."""
+    backend = os.environ.get("MPLBACKEND")
+    if backend is None:
+        return
+    try:
+        import matplotlib  # noqa: F401  (validates MPLBACKEND on import)
+    except ValueError as error:
+        reason = str(error).removeprefix("Key backend: ")
+        raise ConfigError(
+            f"environment variable MPLBACKEND={backend!r}: {reason}; or unset it (every plot "
+            "is written to a file)"
+        ) from None
+
+
 def _terminated(signum, frame) -> None:
     raise KeyboardInterrupt("terminated (SIGTERM)")
 
@@ -70,6 +85,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser = build_parser()
         args = parser.parse_args(argv)
         try:
+            _check_environment()
             return int(args.func(args) or EXIT_OK)
         except Fr5AdmittanceError as error:
             print(f"error: {error}", file=sys.stderr)

@@ -18,7 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from .._output import check_folder
+from .._output import check_folder, path_argument
 from ..config import scenario_path
 from ..paper.settings import load_settings
 from ..sim.arm_settings import POLISH_SCHEMA
@@ -176,7 +176,7 @@ def format_summary(summary: dict[str, Any]) -> str:
 
 def _main(args: argparse.Namespace) -> int:
     try:
-        summary = run_demo(Path(args.out), quick=args.quick)
+        summary = run_demo(args.out, quick=args.quick)
     except KeyboardInterrupt as interrupt:
         print(f"error: {interrupt}", file=sys.stderr)
         return exit_code("interrupted")
@@ -204,7 +204,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument(
-        "--out", default=str(DEFAULT_OUT), help=f"output folder (default {DEFAULT_OUT}/)"
+        "--out",
+        type=path_argument,
+        default=DEFAULT_OUT,
+        help=f"output folder (default {DEFAULT_OUT}/)",
     )
     parser.add_argument(
         "--quick",

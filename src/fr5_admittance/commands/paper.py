@@ -17,7 +17,7 @@ import textwrap
 import time
 from pathlib import Path
 
-from .._output import check_file, check_folder
+from .._output import check_file, check_folder, path_argument
 from ..errors import ConfigError
 from ..paper.settings import PAPER_SCHEMA, load_settings
 from ..sim.resources import check_estimate
@@ -52,9 +52,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         + PAPER_SCHEMA.describe(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="folder for the PNGs")
+    parser.add_argument(
+        "--out", type=path_argument, default=DEFAULT_OUT, help="folder for the PNGs"
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    parser.add_argument("--config", type=Path, help="settings TOML (default: shipped paper.toml)")
+    parser.add_argument(
+        "--config", type=path_argument, help="settings TOML (default: shipped paper.toml)"
+    )
     parser.add_argument(
         "--set",
         dest="overrides",
@@ -67,7 +71,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--allow-unstable", action="store_true", help="run unstable settings to show divergence"
     )
     parser.add_argument(
-        "--update-readme", type=Path, metavar="README", help="rewrite README's paper block"
+        "--update-readme", type=path_argument, metavar="README", help="rewrite README's paper block"
     )
     parser.add_argument(
         "--force",
@@ -76,7 +80,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--figure",
-        type=Path,
+        type=path_argument,
         help="with --update-readme: where to write the README's Fig. 9 PNG "
         f"(default {DEFAULT_FIGURE})",
     )
@@ -86,8 +90,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _main(args: argparse.Namespace) -> int:
     args.figure_given = args.figure is not None
     args.figure = DEFAULT_FIGURE if args.figure is None else args.figure
-    if not str(args.out):
-        raise ConfigError("--out '' is empty: expected a folder")
     return _reproduce(args)
 
 

@@ -31,7 +31,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from .._output import DeferredInterrupt, check_folder, safe_name
+from .._output import DeferredInterrupt, check_folder, path_argument, safe_name
 from .._progress import ProgressBar
 from ..config import scenario_names
 from ..control.registry import controller_kinds
@@ -150,6 +150,24 @@ def run_polish(
     return summary
 
 
+def _remove_previous_run(folder: Path) -> None:
+    """Delete the files an earlier run of the same name listed in its ``summary.json``.
+
+    A run replaces the whole earlier run, so no plot or replay of another run is left beside
+    the new summary. Only files the earlier summary names, inside ``folder``, are removed.
+    """
+    try:
+        files = json.loads((folder / "summary.json").read_text()).get("files", {})
+    except (OSError, ValueError, AttributeError):
+        return
+    if not isinstance(files, dict):
+        return
+    for path in files.values():
+        target = Path(str(path))
+        if target.parent.resolve() == folder.resolve() and target.is_file():
+            target.unlink(missing_ok=True)
+
+
 def _write(loop: Any, summary: dict[str, Any], folder: Path, config, viz) -> dict[str, str]:
     """Write the run's files, log first; return ``{name: path}``; say what a Ctrl-C left."""
     from ..analysis.arm_plots import write_run_plots
@@ -196,6 +214,7 @@ def _write(loop: Any, summary: dict[str, Any], folder: Path, config, viz) -> dic
     if viz == "html":
         steps.append(("html", write_html))
     folder.mkdir(parents=True, exist_ok=True)
+    _remove_previous_run(folder)
     left: list[str] = []
     with DeferredInterrupt() as interrupt:
         try:
@@ -242,7 +261,7 @@ def _main(args: argparse.Namespace) -> int:
         summary = run_polish(
             args.scenario,
             tuple(args.set),
-            Path(args.out) if args.out else None,
+            args.out,
             args.controller,
             quiet=args.json,
             allow_unstable=args.allow_unstable,
@@ -289,6 +308,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--out",
+        type=path_argument,
         help=f"folder the run's folder SCENARIO-ROBOT-PLANT-CONTROLLER goes in "
         f"(default {DEFAULT_OUT})",
     )

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .._output import check_file
+from .._output import check_file, path_argument
 from ..config import flatten
 from ..errors import ConfigError, Fr5AdmittanceError
 
@@ -91,7 +91,7 @@ def replay_log(log_path: str | Path, html_path: str | Path | None = None) -> Pat
 
 
 def _main(args: argparse.Namespace) -> int:
-    written = replay_log(args.log, Path(args.html) if args.html else None)
+    written = replay_log(args.log, args.html)
     print(f"replay: wrote {written}")
     return 0
 
@@ -106,7 +106,10 @@ def register(subparsers: argparse._SubParsersAction) -> Any:
     )
     parser.add_argument("log", metavar="LOG", help="a log.npz written by `fr5-admittance polish`")
     parser.add_argument(
-        "--html", metavar="OUT.html", help="where to write (default: replay.html next to LOG)"
+        "--html",
+        metavar="OUT.html",
+        type=path_argument,
+        help="where to write (default: replay.html next to LOG)",
     )
     parser.set_defaults(func=_main)
     return parser
