@@ -16,7 +16,8 @@ import pytest
 from conftest import arm_run, paper_reproduction
 from fr5_admittance.paper.report import to_json
 
-pytestmark = pytest.mark.slow
+#: The scenario runs are cached per process (conftest.arm_run): keep their users on one worker.
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("arm_runs")]
 DATA = Path(__file__).resolve().parent / "data"
 POLISH = json.loads((DATA / "golden_polish.json").read_text())["runs"]
 PAPER = json.loads((DATA / "golden_paper.json").read_text())["paper"]

@@ -10,7 +10,8 @@ from conftest import arm_run
 from fr5_admittance.commands.table import TABLE_CONTROLLERS, readme_block, readme_block_of
 from fr5_admittance.config import scenario_names
 
-pytestmark = pytest.mark.slow
+#: The scenario runs are cached per process (conftest.arm_run): keep their users on one worker.
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("arm_runs")]
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -16,7 +16,8 @@ from fr5_admittance.paper import Paper1DResult, paper_surface, simulate
 from fr5_admittance.sim.setup import FORCE_METRIC_PHASES, controller_from
 from fr5_admittance.world import PaperStiffness
 
-pytestmark = pytest.mark.slow
+#: The scenario runs are cached per process (conftest.arm_run): keep their users on one worker.
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("arm_runs")]
 
 
 def run(scenario: str, controller: str):
