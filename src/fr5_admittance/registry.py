@@ -15,7 +15,7 @@ import importlib
 import pkgutil
 from collections.abc import Iterator
 from importlib import metadata
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from .errors import ConfigError
 
@@ -112,6 +112,14 @@ class Registry(Generic[T]):
                 + hint
             )
         return entry
+
+    def settings(self) -> list:
+        """Return the ``settings`` of every entry, each key once (the first entry's wins)."""
+        seen: dict[str, Any] = {}
+        for entry in self:
+            for setting in getattr(entry, "settings", ()):
+                seen.setdefault(setting.key, setting)
+        return list(seen.values())
 
     def __iter__(self) -> Iterator[T]:
         self._discover()

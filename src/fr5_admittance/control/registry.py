@@ -163,10 +163,7 @@ def check_controller(
 
 def controller_settings() -> list[Setting]:
     """Return the settings of every registered controller and of the shaper (no repeats)."""
-    seen: dict[str, Setting] = {}
-    for entry in CONTROLLERS:
-        for setting in entry.settings:
-            seen.setdefault(setting.key, setting)
+    seen = {setting.key: setting for setting in CONTROLLERS.settings()}
     for setting in _SHAPER.get("settings", ()):
         seen.setdefault(setting.key, setting)
     return list(seen.values())

@@ -62,8 +62,4 @@ def register_plant(
 
 def plant_settings() -> list[Setting]:
     """Return the settings of every registered plant (no repeats)."""
-    seen: dict[str, Setting] = {}
-    for entry in PLANTS:
-        for setting in entry.settings:
-            seen.setdefault(setting.key, setting)
-    return list(seen.values())
+    return PLANTS.settings()

@@ -58,8 +58,4 @@ def register_surface(
 
 def surface_settings() -> list[Setting]:
     """Return the settings of every registered surface (no repeats)."""
-    seen: dict[str, Setting] = {}
-    for entry in SURFACES:
-        for setting in entry.settings:
-            seen.setdefault(setting.key, setting)
-    return list(seen.values())
+    return SURFACES.settings()
