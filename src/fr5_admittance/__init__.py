@@ -12,8 +12,7 @@ The extension points are here: :func:`register_controller`, :func:`register_surf
 returns the summary ``polish --json`` prints.
 """
 
-import importlib
-
+from ._lazy import lazy_getattr
 from .errors import (
     ConfigError,
     Fr5AdmittanceError,
@@ -38,10 +37,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
-    if name in _LAZY:
-        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _LAZY)
 
 
 __all__ = [

@@ -73,8 +73,13 @@ class Registry(Generic[T]):
         load_plugins()
 
     def register(self, name: str, entry: T, replace: bool = False) -> T:
-        """Add ``entry`` under ``name``; a second entry of a name needs ``replace``."""
+        """Add ``entry`` under ``name``; a second entry of a name needs ``replace``.
+
+        The built-in entries are discovered first, so the order of the entries (and of their
+        settings) does not depend on which module happened to be imported first.
+        """
         global _version
+        self._discover()
         if not isinstance(name, str) or not name or "+" in name or name != name.strip():
             raise ConfigError(
                 f"{self.what} name {name!r} is not allowed: expected a non-empty name "

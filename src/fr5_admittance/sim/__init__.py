@@ -5,7 +5,7 @@ The names are loaded on first use: a settings check needs none of the robot or Q
 
 from __future__ import annotations
 
-import importlib
+from .._lazy import lazy_getattr
 
 __all__ = [
     "POLISH_SCHEMA",
@@ -30,7 +30,4 @@ _HOMES = {
 }
 
 
-def __getattr__(name: str):
-    if name in _HOMES:
-        return getattr(importlib.import_module(f"{__name__}.{_HOMES[name]}"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _HOMES)

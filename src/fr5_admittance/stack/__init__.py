@@ -6,7 +6,7 @@ and supervisor do not).
 
 from __future__ import annotations
 
-import importlib
+from .._lazy import lazy_getattr
 
 __all__ = [
     "STACK_CHANNELS",
@@ -31,7 +31,4 @@ _HOMES = {
 }
 
 
-def __getattr__(name: str):
-    if name in _HOMES:
-        return getattr(importlib.import_module(f"{__name__}.{_HOMES[name]}"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _HOMES)

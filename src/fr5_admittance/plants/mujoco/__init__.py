@@ -82,13 +82,6 @@ MUJOCO_SETTINGS = (
         range_check(1e-4, 0.05),
     ),
     setting(
-        "mujoco.hfield_spacing",
-        0.002,
-        "m",
-        "grid spacing of the height field of curved parts",
-        range_check(2e-4, 0.05),
-    ),
-    setting(
         "mujoco.torque_limits",
         False,
         "",
@@ -202,7 +195,6 @@ def plant_options(settings: Mapping[str, Any], workpiece):
         contact_stiffness=stiffness_from(settings, workpiece),
         contact_damping=settings["env.damping"],
         friction=settings["env.friction"],
-        hfield_spacing=settings["mujoco.hfield_spacing"],
         tool_offset=settings["robot.tool_offset"],
         tool_mass=settings["robot.tool_mass"],
         tip_radius=settings["mujoco.tip_radius"],

@@ -289,7 +289,6 @@ def add_workpiece(
     spec: mujoco.MjSpec,
     surface: Surface,
     region: tuple[float, float, float, float],
-    spacing: float,
 ) -> bool:
     """Add the part to the world; return whether it is a moving contact patch.
 
@@ -303,8 +302,7 @@ def add_workpiece(
     dropped the contact for single physics steps at its cell seams (21 of 20,000 steps with a
     2 mm tip on 2 mm cells, more on finer cells) and gave contact normals off the surface's
     (the true force's axial part twice the spring's swing); not a mesh: MuJoCo collides
-    meshes as their convex hulls, so troughs and waves would fill in. ``spacing`` is kept
-    for a drawn copy of curved parts: none is built (the plant draws nothing).
+    meshes as their convex hulls, so troughs and waves would fill in.
     """
     x0, x1, y0, y1 = region
     flat = isinstance(surface, (Plane, InclinedPlane))
@@ -373,7 +371,6 @@ def build_model(
     tip_mass: float,
     stiffness: float,
     damping: float,
-    hfield_spacing: float,
 ) -> tuple[mujoco.MjModel, ModelIndex]:
     """Compile the plant's model (see the module doc); return it and where things are."""
     spec = mujoco.MjSpec.from_file(str(urdf))
@@ -403,7 +400,7 @@ def build_model(
         actuator.gainprm, actuator.biasprm = gain, bias
         actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
     _add_tool(spec, tool, tip_radius, tip_mass, stiffness, damping, timestep)
-    patched = add_workpiece(spec, surface, _region_of(surface, region), hfield_spacing)
+    patched = add_workpiece(spec, surface, _region_of(surface, region))
     pair = spec.add_pair()
     pair.name = "tool_part"
     pair.geomname1 = "tool_tip_sphere"

@@ -155,7 +155,6 @@ class MujocoSettings:
         contact_damping: the contact damping [N s/m] (the sprung tip's damper); refused if
             ``contact_damping * timestep / tip_mass > 2`` (measured: 4 oscillates).
         friction: Coulomb friction coefficient tool-part [-].
-        hfield_spacing: grid spacing of curved parts' height fields [m].
 
     Tool:
         tool_offset: flange -> tool tip along the flange z [m].
@@ -186,7 +185,6 @@ class MujocoSettings:
     contact_stiffness: Any = 6000.0
     contact_damping: float = 0.0
     friction: float = 0.0
-    hfield_spacing: float = 0.002
     tool_offset: float = DEFAULT_TOOL_OFFSET
     tool_mass: float = DEFAULT_TOOL_MASS
     tip_radius: float = 0.002
@@ -235,7 +233,6 @@ class MujocoSettings:
             positive("contact_stiffness", self.contact_stiffness, "N/m")
         non_negative("contact_damping", self.contact_damping, "N s/m")
         non_negative("friction", self.friction)
-        positive("hfield_spacing", self.hfield_spacing, "m")
         positive("tip_radius", self.tip_radius, "m")
         if self.tip_radius >= self.tool_offset:
             raise InvalidParameter("tip_radius", self.tip_radius, "< tool_offset [m]")
@@ -313,7 +310,6 @@ class MujocoPlant:
             tip_mass=settings.tip_mass,
             stiffness=k0,
             damping=settings.contact_damping,
-            hfield_spacing=settings.hfield_spacing,
         )
         self.data = mujoco.MjData(self.model)
         if sensor is None:
