@@ -21,7 +21,17 @@ from .errors import ConfigError, Fr5AdmittanceError
 __all__ = ["build_parser", "main"]
 
 #: Sub-command modules under ``fr5_admittance.commands``, in the order ``--help`` lists them.
-COMMANDS = ("demo", "paper", "experiment", "polish", "table", "replay", "faults", "bench", "settings")
+COMMANDS = (
+    "demo",
+    "paper",
+    "experiment",
+    "polish",
+    "table",
+    "replay",
+    "faults",
+    "bench",
+    "settings",
+)
 
 EXIT_OK = 0
 EXIT_USAGE = 2

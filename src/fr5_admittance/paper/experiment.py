@@ -88,9 +88,7 @@ CASES = (
 
 def _ratio(s: complex, m: float, b: float, k_e: float, k_i: float) -> float:
     """|AAC / AC| force error for a surface motion at ``s`` (continuous loop, ideal servo)."""
-    return abs(s * (m * s * s + b * s + k_e)) / abs(
-        m * s**3 + b * s * s + k_e * s + k_e * k_i
-    )
+    return abs(s * (m * s * s + b * s + k_e)) / abs(m * s**3 + b * s * s + k_e * s + k_e * k_i)
 
 
 def mechanism(settings: Mapping[str, Any]) -> dict[str, float]:
@@ -270,8 +268,7 @@ def readme_block(results: list[dict[str, Any]], settings: Mapping[str, Any]) -> 
     verdict = (
         "**Reproduced** under a plausible assumption (see the table)."
         if reproduces
-        else "**Not reproduced, and no plausible tilt, waviness, pad or payload setting "
-        "does it:**"
+        else "**Not reproduced, and no plausible tilt, waviness, pad or payload setting does it:**"
     )
     reverses = (
         f", longer than a {mech['pass_time_s']:.0f} s pass (the raster reverses the slope "
