@@ -17,9 +17,9 @@ from conftest import arm_run
 from fr5_admittance.cli import main
 from fr5_admittance.control.registry import build_controller
 from fr5_admittance.paper.experiment import (
-    CASES,
     CONTROLLERS,
     PAPER_STEADY_ERRORS,
+    cases,
     mechanism,
     ordered_like_paper,
     readme_block,
@@ -151,7 +151,7 @@ def test_readme_block_is_current_and_its_finding_holds(settings):
             for c in CONTROLLERS
         }
 
-    none, tilted, steep = CASES
+    none, tilted, steep, stiff = cases()
     assert all(r["summary"]["status"] == "completed" for r in results)
     # the plausible tilt leaves every controller at the noise band: no paper ordering
     for case in (none, tilted):
@@ -163,3 +163,12 @@ def test_readme_block_is_current_and_its_finding_holds(settings):
     assert b["AC"] == pytest.approx(E_AC, rel=0.10)
     assert b["AAC"] >= 0.9 * b["AC"]
     assert not ordered_like_paper(b)
+    # an admittance stiffness gives AC its 1.2 N (RMS) and AAC cuts it fourfold, TD+AAC no more
+    ac, aac, td = (
+        next(r["summary"] for r in results if r["case"] == stiff and r["controller"] == c)
+        for c in CONTROLLERS
+    )
+    assert ac["rms_N"] == pytest.approx(E_AC, rel=0.05)
+    assert ac["steady_state_band_N"] / aac["steady_state_band_N"] >= 3.0
+    assert td["steady_state_band_N"] == pytest.approx(aac["steady_state_band_N"], rel=0.02)
+    assert not ordered_like_paper(bands(stiff))

@@ -2,13 +2,15 @@
 
 Runs AC, AAC and TD+AAC on ``fr5-experiment`` (no error source beyond sensor noise, servo lag
 and friction), on ``fr5-experiment-tilted`` (the real part tilted 2° along the passes, a
-registration error) and on the tilted part at 15° (not plausible; the tilt at which AC's band
-reaches the paper's 1.2 N), and prints their steady errors beside the paper's (AC 1.2 N,
-AAC 0.3 N, TD+AAC 0.2 N) with the mechanism's numbers. ``--plant mujoco`` runs them on the
-dynamic arm. ``--json`` prints ``{"paper", "cases": [{assumption, scenario, overrides,
-plausible, ordered_like_paper, runs: {controller: {status, peak_N, steady_state_band_N, rms_N,
-plant}}}], "mechanism"}``; ``--update-readme README.md`` rewrites the README's block (kinematic
-plant only), which a test keeps equal to what this command generates.
+registration error), on the tilted part at 15° (not plausible; the tilt at which AC's band
+reaches the paper's 1.2 N) and on ``fr5-experiment`` with the admittance stiffness k at which
+AC holds 1.2 N (a controller setting the paper does not state), and prints their steady
+errors beside the paper's (AC 1.2 N, AAC 0.3 N, TD+AAC 0.2 N) with the mechanism's numbers.
+``--plant mujoco`` runs them on the dynamic arm. ``--json`` prints ``{"paper", "cases":
+[{assumption, scenario, overrides, plausible, ordered_like_paper, runs: {controller: {status,
+peak_N, steady_state_band_N, rms_N, plant}}}], "mechanism"}``; ``--update-readme README.md``
+rewrites the README's block (kinematic plant only), which a test keeps equal to what this
+command generates.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ __all__ = ["register"]
 
 
 def _main(args: argparse.Namespace) -> int:
-    from ..paper.experiment import CASES, readme_block, run_cases, table, to_json, update_readme
+    from ..paper.experiment import cases, readme_block, run_cases, table, to_json, update_readme
     from ..runs import load_scenario
 
     if args.update_readme is not None:
@@ -36,9 +38,9 @@ def _main(args: argparse.Namespace) -> int:
             )
         check_file(args.update_readme, "--update-readme")
     # every case's settings are checked before the first run
-    for case in CASES:
+    for case in cases():
         load_scenario(case.scenario, None, case.overrides, args.plant)
-    settings = load_scenario(CASES[1].scenario)
+    settings = load_scenario(cases()[1].scenario)
     started = time.perf_counter()
     results = run_cases(args.plant, lambda line: print(line, file=sys.stderr))
     if args.update_readme is not None:

@@ -3,9 +3,10 @@
 The paper reports steady errors of AC 1.2 N, AAC 0.3 N and TD+AAC 0.2 N on the FR5. The
 shipped ``fr5-experiment`` gives every controller the same sensor-noise band, so this module
 runs the experiment with the part's registration error as the paper's likely source of error
-(``fr5-experiment-tilted``: the real part tilted 2° along the passes), and once more with a
-tilt large enough to lift AC's band to the paper's 1.2 N, and sets the three controllers'
-steady errors beside the paper's.
+(``fr5-experiment-tilted``: the real part tilted 2° along the passes), once more with a tilt
+large enough to lift AC's band to the paper's 1.2 N, and once with an admittance stiffness k
+(a controller setting the paper does not state for its experiment) that makes AC hold 1.2 N,
+and sets the three controllers' steady errors beside the paper's.
 
 The error measure is the one the paper's simulation numbers are (``±1.2 N`` and so on): the
 band max |F − F_d| of the measured force over the final ``sim.steady_window`` of the pressing
@@ -19,6 +20,7 @@ figures); :func:`run_cases` runs the cases; :func:`readme_block` writes the READ
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -27,17 +29,18 @@ from typing import Any
 from .._readme import block_of, markers, update_block
 
 __all__ = [
-    "CASES",
     "CONTROLLERS",
     "PAPER_PEAKS",
     "PAPER_STEADY_ERRORS",
     "README_BLOCK",
     "Case",
+    "cases",
     "mechanism",
     "ordered_like_paper",
     "readme_block",
     "readme_block_of",
     "run_cases",
+    "stiffness_for_paper_ac",
     "to_json",
     "update_readme",
 ]
@@ -50,8 +53,8 @@ PAPER_PEAKS = {"AAC": 15.8, "TD+AAC": 12.0}
 CONTROLLERS = ("AC", "AAC", "TD+AAC")
 #: The README block this module owns.
 README_BLOCK = "paper-experiment"
-#: A run "scales as the paper's" when its AC / AAC band ratio is at least this fraction of the
-#: paper's (1.2 / 0.3 = 4): half the paper's improvement, i.e. AAC at least 2x better than AC.
+#: A case orders and scales as the paper's when each step AC -> AAC -> TD+AAC improves the band
+#: by at least this fraction of the paper's improvement (see :func:`ordered_like_paper`).
 RATIO_FRACTION = 0.5
 
 
@@ -72,18 +75,47 @@ class Case:
     plausible: bool
 
 
-#: The cases, in the README's order.
-CASES = (
-    Case("none (sensor noise, servo lag, friction only)", "fr5-experiment", {}, True),
-    Case("part tilted 2° along the passes (registration error)", "fr5-experiment-tilted", {}, True),
-    Case(
-        "part tilted 15° along the passes (not plausible: the tilt at which AC's band "
-        "reaches the paper's 1.2 N)",
-        "fr5-experiment-tilted",
-        {"surface.tilt": math.radians(15.0)},
-        False,
-    ),
-)
+def stiffness_for_paper_ac(settings: Mapping[str, Any]) -> float:
+    """The admittance stiffness k [N/m] at which AC holds the paper's 1.2 N on a flat part.
+
+    With the path planned on the surface, the tool presses in by F/k_e; an admittance with
+    stiffness k then settles at ``k e = F - F_d`` with ``e = -F/k_e``, i.e. a steady error
+    ``F_d k / (k_e + k)``; solved for the paper's AC error E: ``k = E k_e / (F_d - E)``.
+    """
+    error = PAPER_STEADY_ERRORS["AC"]
+    return error * settings["env.stiffness"] / (settings["setpoint.force"] - error)
+
+
+@functools.cache
+def cases() -> tuple[Case, ...]:
+    """The cases, in the README's order (the last one's k from the shipped experiment)."""
+    from ..runs import load_scenario
+
+    k = stiffness_for_paper_ac(load_scenario("fr5-experiment"))
+    return (
+        Case("none (sensor noise, servo lag, friction only)", "fr5-experiment", {}, True),
+        Case(
+            "part tilted 2° along the passes (registration error)",
+            "fr5-experiment-tilted",
+            {},
+            True,
+        ),
+        Case(
+            "part tilted 15° along the passes (not plausible: the tilt at which AC's band "
+            "reaches the paper's 1.2 N)",
+            "fr5-experiment-tilted",
+            {"surface.tilt": math.radians(15.0)},
+            False,
+        ),
+        Case(
+            f"admittance stiffness k = {k:.0f} N/m (not a source of error: a controller "
+            "setting the paper does not state for its experiment; the k at which AC holds "
+            f"{PAPER_STEADY_ERRORS['AC']:g} N on the flat part)",
+            "fr5-experiment",
+            {"controller.k": k},
+            False,
+        ),
+    )
 
 
 def _ratio(s: complex, m: float, b: float, k_e: float, k_i: float) -> float:
@@ -180,7 +212,7 @@ def run_cases(
     """
     run = run or _default_run(plant)
     results = []
-    for case in CASES:
+    for case in cases():
         for controller in CONTROLLERS:
             summary = run(case.scenario, controller, case.overrides)
             results.append({"case": case, "controller": controller, "summary": summary})
@@ -201,12 +233,21 @@ def _bands(results: list[dict[str, Any]], case: Case) -> dict[str, float | None]
 
 
 def ordered_like_paper(bands: Mapping[str, float | None]) -> bool:
-    """True if AC > AAC > TD+AAC and AC/AAC is at least half the paper's ratio of 4."""
-    ac, aac, td = (bands[c] for c in CONTROLLERS)
-    if ac is None or aac is None or td is None or aac <= 0.0:
+    """True if the bands fall AC > AAC > TD+AAC with each step at least half the paper's.
+
+    A step "scales" when ours improves by at least :data:`RATIO_FRACTION` of the paper's
+    improvement: ``ours - 1 >= RATIO_FRACTION * (paper - 1)`` for the ratios AC/AAC (paper 4)
+    and AAC/TD+AAC (paper 1.5).
+    """
+    values = [bands[c] for c in CONTROLLERS]
+    if any(v is None or v <= 0.0 for v in values):
         return False
-    paper = PAPER_STEADY_ERRORS["AC"] / PAPER_STEADY_ERRORS["AAC"]
-    return ac > aac > td and ac / aac >= RATIO_FRACTION * paper
+    paper = [PAPER_STEADY_ERRORS[c] for c in CONTROLLERS]
+    for i in range(len(values) - 1):
+        ours, theirs = values[i] / values[i + 1], paper[i] / paper[i + 1]
+        if ours - 1.0 < RATIO_FRACTION * (theirs - 1.0):
+            return False
+    return True
 
 
 def _cell(summary: dict[str, Any]) -> str:
@@ -218,7 +259,7 @@ def _cell(summary: dict[str, Any]) -> str:
 
 def table(results: list[dict[str, Any]]) -> str:
     """Return the paper's experiment row and one row per case, in Markdown."""
-    window = _summary(results, CASES[0], "AC")["steady_window_s"]
+    window = _summary(results, cases()[0], "AC")["steady_window_s"]
     rows = [
         f"| Experiment (Section V.B): steady error, band / RMS of the measured force, last "
         f"{window:g} s | AC | AAC | TD+AAC | peak AAC → TD+AAC | ordered and scaled as the "
@@ -228,7 +269,7 @@ def table(results: list[dict[str, Any]]) -> str:
         + " | ".join(f"{PAPER_STEADY_ERRORS[c]:g} N" for c in CONTROLLERS)
         + f" | {PAPER_PEAKS['AAC']:g} → {PAPER_PEAKS['TD+AAC']:g} N | |",
     ]
-    for case in CASES:
+    for case in cases():
         cells = [_cell(_summary(results, case, c)) for c in CONTROLLERS]
         peaks = [_summary(results, case, c)["peak_N"] for c in ("AAC", "TD+AAC")]
         peak = "n/a" if None in peaks else f"{peaks[0]:.1f} → {peaks[1]:.1f} N"
@@ -254,17 +295,20 @@ def readme_block(results: list[dict[str, Any]], settings: Mapping[str, Any]) -> 
     """
     start, end = markers(README_BLOCK)
     mech = mechanism(settings)
-    none, tilted, steep = CASES
+    none, tilted, steep, stiff = cases()
     b0, b2, b15 = _bands(results, none), _bands(results, tilted), _bands(results, steep)
     e_ac, e_aac, e_td = (PAPER_STEADY_ERRORS[c] for c in CONTROLLERS)
     steep_deg = math.degrees(steep.overrides["surface.tilt"])
+    stiff_k = stiff.overrides["controller.k"]
+    depth_mm = settings["setpoint.force"] / settings["env.stiffness"] * 1e3
+    stiff_ac, stiff_aac, stiff_td = (_summary(results, stiff, c) for c in CONTROLLERS)
     gaps = [
         abs(b["AAC"] - b["TD+AAC"])
-        for b in (_bands(results, c) for c in CASES)
+        for b in (_bands(results, c) for c in cases())
         if b["AAC"] is not None and b["TD+AAC"] is not None
     ]
     td_gap = max(gaps) if gaps else None
-    reproduces = any(ordered_like_paper(_bands(results, c)) for c in CASES if c.plausible)
+    reproduces = any(ordered_like_paper(_bands(results, c)) for c in cases() if c.plausible)
     verdict = (
         "**Reproduced** under a plausible assumption (see the table)."
         if reproduces
@@ -280,7 +324,7 @@ def readme_block(results: list[dict[str, Any]], settings: Mapping[str, Any]) -> 
         _summary(results, c, "AAC")["peak_N"] is not None
         and _summary(results, c, "TD+AAC")["peak_N"] is not None
         and _summary(results, c, "AAC")["peak_N"] > _summary(results, c, "TD+AAC")["peak_N"]
-        for c in CASES
+        for c in cases()
     )
     peaks = (
         "Its peaks (AAC above TD+AAC) do reproduce in every row."
@@ -325,7 +369,13 @@ def readme_block(results: list[dict[str, Any]], settings: Mapping[str, Any]) -> 
         f"TD+AAC's steady error is AAC's to within {_n(td_gap, '.3f')} N in every row "
         f"({mech['tilt_deg']:.3g}° tilt: ±{_n(b2['AAC'], '.3f')} and "
         f"±{_n(b2['TD+AAC'], '.3f')} N); the paper's "
-        f"{e_aac:g} → {e_td:g} N cannot come from the TD's steady state. {peaks}",
+        f"{e_aac:g} → {e_td:g} N cannot come from the TD's steady state. What does give "
+        f"AC's {e_ac:g} N and AAC's cut without moving the part is a stiffness in the "
+        "admittance, which the paper states (k = 0) for its simulation only: at "
+        f"k = {stiff_k:.0f} N/m the pad's compression F_d/k_e = {depth_mm:.1f} mm stays a "
+        f"force error F_d·k/(k_e + k) = {e_ac:g} N under AC ({_cell(stiff_ac)}), which the "
+        f"AAC's integral removes over the run ({_cell(stiff_aac)}); TD+AAC again equals "
+        f"AAC ({_cell(stiff_td)}). {peaks}",
         end,
     ]
     return "\n".join(lines)
@@ -344,7 +394,7 @@ def update_readme(readme: Any, block: str) -> bool:
 def to_json(results: list[dict[str, Any]], settings: Mapping[str, Any]) -> dict[str, Any]:
     """Return the ``--json`` object: the paper's numbers, each case's runs, the mechanism."""
     cases = []
-    for case in CASES:
+    for case in cases():
         runs = {c: _summary(results, case, c) for c in CONTROLLERS}
         cases.append(
             {
