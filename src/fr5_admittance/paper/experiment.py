@@ -60,13 +60,14 @@ RATIO_FRACTION = 0.5
 
 @dataclass(frozen=True)
 class Case:
-    """One experiment run set: a scenario with an assumed source of error.
+    """One experiment run set: a scenario with a named assumption.
 
     Attributes:
-        assumption: the source of error, as the README names it.
+        assumption: the assumed source of error (or setting), as the README names it.
         scenario: the shipped scenario.
         overrides: settings changed from the scenario (``--set`` style).
-        plausible: whether the assumption is one a real set-up could have.
+        plausible: whether it is a plausible source of error of the paper's set-up; only
+            these count for the verdict "reproduced".
     """
 
     assumption: str
