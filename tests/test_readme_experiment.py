@@ -134,6 +134,7 @@ def _arm(scenario, controller, overrides):
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("arm_runs")  # shares conftest.arm_run's cached runs
 def test_readme_block_is_current_and_its_finding_holds(settings):
     results = run_cases(run=_arm)
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
