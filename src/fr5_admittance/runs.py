@@ -19,7 +19,8 @@ from .status import describe
 
 __all__ = ["SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
 #: Every key of a run's summary (``polish --json``), in order; a key a run did not get to is
-#: null.
+#: null. ``realtime`` is the deadline statistics of a run paced in wall-clock time
+#: (:meth:`~fr5_admittance.realtime.TickTiming.summary`), null for a simulated run.
 SUMMARY_KEYS = (
     "scenario",
     "robot",
@@ -48,6 +49,7 @@ SUMMARY_KEYS = (
     "ik_median_us",
     "ik_p99_us",
     "ticks_per_s",
+    "realtime",
 )
 
 
@@ -112,6 +114,8 @@ def summary_of(loop: Any, name: str, config: Config, elapsed: float) -> dict[str
     )
     summary.update(summarise(loop))
     summary["ticks_per_s"] = loop.log.ticks / elapsed if elapsed > 0 else None
+    timing = getattr(loop, "timing", None)  # a run paced in wall-clock time
+    summary["realtime"] = None if timing is None else timing.summary()
     return summary
 
 

@@ -15,9 +15,11 @@ __all__ = [
     "CONTACT_STATUSES",
     "EXIT_CODES",
     "EXIT_USAGE",
+    "PLANT_STATUSES",
     "RETRACT_STATUSES",
     "STATUSES",
     "Status",
+    "WATCHDOG_STATUSES",
     "describe",
     "exit_code",
     "status_table",
@@ -75,6 +77,36 @@ _TABLE = (
         "safety.max_correction found nothing, or it was out of contact on more than 5 % of "
         "the pressing ticks",
     ),
+    Status(
+        "safety_stop",
+        11,
+        "the robot controller reported a safety stop (a safety-stop input, code 99): no "
+        "further command was sent, the servo stream was ended",
+    ),
+    Status(
+        "robot_error",
+        12,
+        "the robot controller refused a command or reported a fault (its code and the "
+        "vendor's meaning are in reason): motion was stopped",
+    ),
+    Status(
+        "connection_lost",
+        13,
+        "the robot controller did not answer within fr5.timeout or closed the connection: "
+        "no further command was sent; the controller holds the last one",
+    ),
+    Status(
+        "deadline_missed",
+        14,
+        "a tick was later than realtime.max_lateness (one control period by default): safe "
+        "stop, the arm held and, if in contact, retracted",
+    ),
+    Status(
+        "robot_not_ready",
+        15,
+        "the robot was not ready for the run (away from the start pose, faulted, its limits "
+        "tighter than the model's, a method missing): nothing moved",
+    ),
     Status("interrupted", 130, "stopped by Ctrl-C (SIGINT) or SIGTERM before the path was done"),
 )
 
@@ -102,6 +134,10 @@ RETRACT_STATUSES = (
 )
 #: Statuses that say the force loop never did its work (judged on the contact itself).
 CONTACT_STATUSES = ("no_contact", "force_not_reached", "contact_lost")
+#: Statuses a plant that talks to a robot ends a run with (it stops at once: no retract).
+PLANT_STATUSES = ("safety_stop", "robot_error", "connection_lost", "robot_not_ready")
+#: Statuses the real-time watchdog sets (a safe stop: hold, retract if in contact).
+WATCHDOG_STATUSES = ("deadline_missed",)
 
 
 def exit_code(status: str) -> int:

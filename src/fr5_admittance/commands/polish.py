@@ -1,4 +1,4 @@
-"""``fr5-admittance polish``: run one whole-arm polishing scenario on the simulated FR5.
+"""``fr5-admittance polish``: run one whole-arm polishing scenario, simulated or on the FR5.
 
 Loads a shipped scenario (or a TOML file), applies ``--controller`` and ``--set``, checks
 everything it can before the run (settings, paths, the output folder, the run's size), runs
@@ -16,9 +16,17 @@ OUT is ``--out`` (default ``results/polish``). It prints a summary, or one JSON 
 ``--json``. Every run ends with a status, in the log, the summary and the exit code: 0
 completed; 3 aborted_force_limit, 4 sensor_fault, 5 solver_failure, 6 workspace_violation,
 7 unreachable, 8 no_contact, 9 force_not_reached, 10 contact_lost (each says what happened in
-``status_message`` and ``reason``); 1 failed (an unexpected error: the ticks run so far are
-saved); 130 interrupted (Ctrl-C: what was saved, and where, is said on stderr). Bad input is
-refused before the run: one line on stderr, exit code 2.
+``status_message`` and ``reason``); on a robot also 11 safety_stop, 12 robot_error,
+13 connection_lost, 14 deadline_missed, 15 robot_not_ready; 1 failed (an unexpected error:
+the ticks run so far are saved); 130 interrupted (Ctrl-C: what was saved, and where, is said
+on stderr). Bad input is refused before the run: one line on stderr, exit code 2.
+
+``--robot fr5://HOST[:PORT]`` drives the real FR5 (``plant.kind = "fr5"``) through its
+controller's XML-RPC interface, paced in wall-clock time at ``sim.dt``; the workpiece
+(``workpiece.*``) is then in the robot's base frame, and the summary's ``realtime`` key holds
+the deadline statistics. ``--dry-run`` with it connects, reads the joints and the force,
+checks the limits, the workspace and the arm at the first path pose, prints a report and
+moves nothing (exit 0 if the robot is ready, else the status the run would end with).
 """
 
 from __future__ import annotations
@@ -40,9 +48,17 @@ from ..plants.registry import PLANTS
 from ..runs import SUMMARY_KEYS, load_scenario, summary_of
 from ..sim.log import atomic_write
 from ..sim.setup import validate
-from ..status import ABORT_STATUSES, EXIT_CODES, exit_code
+from ..status import ABORT_STATUSES, EXIT_CODES, PLANT_STATUSES, WATCHDOG_STATUSES, exit_code
 
-__all__ = ["DEFAULT_OUT", "SUMMARY_KEYS", "register", "run_folder", "run_polish"]
+__all__ = [
+    "DEFAULT_OUT",
+    "SUMMARY_KEYS",
+    "register",
+    "robot_overrides",
+    "run_dry",
+    "run_folder",
+    "run_polish",
+]
 
 #: Where ``polish`` writes when ``--out`` is not given.
 DEFAULT_OUT = Path("results/polish")
@@ -56,6 +72,57 @@ def run_folder(out: Path, scenario: str, robot: str, plant: str, controller: str
     """Return the folder of one run: ``out/SCENARIO-ROBOT-PLANT-CONTROLLER``."""
     parts = (Path(scenario).stem, Path(robot).stem, plant, controller)
     return Path(out) / "-".join(safe_name(p) for p in parts)
+
+
+def robot_overrides(robot: str, plant: str | None) -> list[str]:
+    """Return the ``--set`` overrides of ``--robot fr5://HOST[:PORT]`` (plant, host, port).
+
+    Raises:
+        ConfigError: not such an address, or another ``--plant`` given with it.
+    """
+    from ..errors import ConfigError
+    from ..plants.fr5_protocol import parse_robot_url
+
+    try:
+        host, port = parse_robot_url(robot)
+    except ValueError as error:
+        raise ConfigError(f"--robot {robot!r}: {error}") from None
+    if plant not in (None, "fr5"):
+        raise ConfigError(
+            f"--robot {robot} drives the real FR5 (plant fr5): --plant {plant!r} cannot go with it"
+        )
+    return ['plant.kind="fr5"', f'fr5.host="{host}"', f"fr5.port={port}"]
+
+
+def run_dry(
+    scenario: str,
+    overrides: tuple[str, ...] = (),
+    controller: str | None = None,
+    allow_unstable: bool = False,
+) -> dict[str, Any]:
+    """Dry run on the FR5 (``--dry-run``): check the run's settings, look at the robot.
+
+    Builds the run as :func:`run_polish` does (every setting is checked first), then asks
+    the robot what the run would need without moving it
+    (:func:`~fr5_admittance.plants.fr5_dry_run.dry_run`); returns its report. Nothing is
+    written.
+
+    Raises:
+        Fr5AdmittanceError: bad input, or a plant other than ``fr5``.
+    """
+    from ..errors import ConfigError
+
+    config = load_scenario(scenario, controller, tuple(overrides))
+    if config["plant.kind"] != "fr5":
+        raise ConfigError(
+            "--dry-run looks at a real robot: give it --robot fr5://HOST[:PORT] (plant.kind "
+            f"is {config['plant.kind']!r})"
+        )
+    checked = validate(config, allow_unstable)
+    from ..plants.fr5_dry_run import dry_run
+    from ..sim.scenario import build
+
+    return dry_run(build(config, allow_unstable, validated=checked))
 
 
 def run_polish(
@@ -159,7 +226,8 @@ def _write(loop: Any, summary: dict[str, Any], folder: Path, config, viz) -> dic
     log = loop.log
     title = f"{summary['scenario']}, {summary['controller']}, {summary['robot']}"
     event = None
-    if summary["status"] in (*ABORT_STATUSES, "interrupted", "failed"):
+    ended_early = (*ABORT_STATUSES, *PLANT_STATUSES, *WATCHDOG_STATUSES, "interrupted", "failed")
+    if summary["status"] in ended_early:
         when = summary["status_time_s"]
         if when is None:
             when = max(0, log.ticks - 1) * loop.dt
@@ -237,18 +305,48 @@ def _print_summary(summary: dict[str, Any]) -> None:
         print(f"  {key:<8} {path}")
 
 
+def _print_dry_run(report: dict[str, Any]) -> None:
+    print(f"dry run on {report['robot']}: {'ready' if report['ready'] else 'NOT ready'}")
+    for check in report["checks"]:
+        print(f"  {'ok  ' if check['ok'] else 'FAIL'} {check['name']:<12} {check['detail']}")
+    for key in ("joints_deg", "start_joints_deg", "wrench", "tip_m", "tip_to_first_pose_mm"):
+        value = report[key]
+        text = (
+            "n/a"
+            if value is None
+            else (
+                ", ".join(f"{v:.4g}" for v in value) if isinstance(value, list) else f"{value:.4g}"
+            )
+        )
+        print(f"  {key:<22} {text}")
+    for note in report["notes"]:
+        print(f"  note: {note}")
+
+
 def _main(args: argparse.Namespace) -> int:
+    sets = list(args.set)
+    plant = args.plant
+    if args.robot is not None:
+        sets += robot_overrides(args.robot, args.plant)
+        plant = None
+    if args.dry_run:
+        report = run_dry(args.scenario, tuple(sets), args.controller, args.allow_unstable)
+        if args.json:
+            print(json.dumps(report))
+        else:
+            _print_dry_run(report)
+        return exit_code(report["status"])
     try:
         summary = run_polish(
             args.scenario,
-            tuple(args.set),
+            tuple(sets),
             Path(args.out) if args.out else None,
             args.controller,
             quiet=args.json,
             allow_unstable=args.allow_unstable,
             viz=args.viz,
             force=args.force,
-            plant=args.plant,
+            plant=plant,
         )
     except KeyboardInterrupt as interrupt:
         print(f"error: {interrupt}", file=sys.stderr)
@@ -270,7 +368,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``polish`` sub-command."""
     parser = subparsers.add_parser(
         "polish",
-        help="run a whole-arm polishing scenario on the simulated FR5",
+        help="run a whole-arm polishing scenario on the simulated FR5 or the real one",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -286,6 +384,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--plant", metavar="KIND", help="override the plant: " + ", ".join(PLANTS.names())
+    )
+    parser.add_argument(
+        "--robot",
+        metavar="fr5://HOST[:PORT]",
+        help="drive the real FR5 through its controller (port 20003 by default); the "
+        "workpiece is in the robot's base frame",
+    )
+    parser.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="with --robot: connect, read and check everything, move nothing",
     )
     parser.add_argument(
         "--out",

@@ -9,6 +9,12 @@ for metrics and logs, and the stack never reads it.
 Sign and frame conventions: joints in rad; the wrench is what the environment exerts on the
 tool, in the F/T sensor's frame, ``[Fx, Fy, Fz, Mx, My, Mz]`` [N, N m], moments about the
 sensor origin; the tool's z axis points into the part, so pressing reads ``Fz < 0``.
+
+A plant that talks to a machine (a robot controller) may end a run it cannot go on with by
+raising :class:`PlantFault` from ``reset`` or ``step``: it names the run's status (one of
+:data:`~fr5_admittance.status.PLANT_STATUSES`) and says why. A plant stepped against the wall
+clock says so with a true ``wall_clock`` attribute (optional; a plant without one is stepped
+as fast as it answers).
 """
 
 from __future__ import annotations
@@ -17,7 +23,7 @@ from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["NO_TRUTH", "TRUTH_CHANNELS", "Observation", "Plant", "Truth"]
+__all__ = ["NO_TRUTH", "TRUTH_CHANNELS", "Observation", "Plant", "PlantFault", "Truth"]
 
 
 class Observation(NamedTuple):
@@ -62,6 +68,19 @@ TRUTH_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
 }
 #: The truth of a plant that has none (a real robot): NaN in every channel.
 NO_TRUTH = Truth((float("nan"),) * 3, float("nan"), float("nan"), float("nan"), (float("nan"),) * 3)
+
+
+class PlantFault(Exception):
+    """A plant cannot go on: the run ends with ``status`` (the plant sends nothing more).
+
+    Attributes:
+        status: the run's status, e.g. ``"safety_stop"`` or ``"connection_lost"``.
+        reason: what happened, in words (the machine's own code and its meaning, if any).
+    """
+
+    def __init__(self, status: str, reason: str) -> None:
+        self.status, self.reason = status, reason
+        super().__init__(f"{status}: {reason}")
 
 
 @runtime_checkable

@@ -1,8 +1,9 @@
 """The plants by name: ``plant.kind`` (and ``--plant``) picks one here.
 
 Each plant registers a name, a builder ``builder(settings, robot, workpiece) -> Plant`` (the
-run's settings, the arm's kinematic model, the nominal and actual part) and the settings it
-reads. Adding a plant is one new module in this package.
+run's settings, the arm's kinematic model, the nominal and actual part), the settings it
+reads and, if it needs one, a check of the settings together (run before anything is built).
+Adding a plant is one new module in this package.
 """
 
 from __future__ import annotations
@@ -27,12 +28,15 @@ class PlantEntry:
         builder: ``builder(settings, robot, workpiece) -> Plant``.
         settings: the settings it reads (beyond the shared contact, sensor and servo ones).
         doc: one line saying what it is.
+        check: ``check(settings) -> warnings``, raising ``InvalidParameter`` for settings the
+            plant cannot run with (``None``: no check).
     """
 
     name: str
     builder: Callable[[Mapping[str, Any], Any, Any], Plant]
     settings: tuple[Setting, ...] = ()
     doc: str = ""
+    check: Callable[[Mapping[str, Any]], list[str]] | None = None
 
 
 PLANTS: Registry[PlantEntry] = Registry("plant", "plant.kind", "fr5_admittance.plants")
@@ -44,9 +48,11 @@ def register_plant(
     settings: Iterable[Setting] = (),
     doc: str = "",
     replace: bool = False,
+    check: Callable[[Mapping[str, Any]], list[str]] | None = None,
 ) -> PlantEntry:
     """Register a plant under ``name`` (see the module doc); return its entry."""
-    return PLANTS.register(name, PlantEntry(name, builder, tuple(settings), doc), replace)
+    entry = PlantEntry(name, builder, tuple(settings), doc, check)
+    return PLANTS.register(name, entry, replace)
 
 
 def plant_settings() -> list[Setting]:

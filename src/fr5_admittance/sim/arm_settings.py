@@ -222,6 +222,22 @@ POLISH_SCHEMA = Schema(
             _plant_kind,
             kind="str",
         ),
+        # --- wall-clock pacing (realtime.py) ---------------------------------------------------
+        _s(
+            "realtime.enabled",
+            False,
+            "",
+            "pace the run in wall-clock time at sim.dt; a plant that needs it (fr5) always is",
+            kind="bool",
+        ),
+        _s(
+            "realtime.max_lateness",
+            0.0,
+            "s",
+            "watchdog: a command later than this is a safe stop (deadline_missed); 0 = one "
+            "control period",
+            range_check(0.0, 1.0),
+        ),
         # --- IK -----------------------------------------------------------------------------
         _s("ik.solver", "osqp", "", "QP backend (any installed qpsolvers backend)", kind="str"),
         _s(
@@ -426,7 +442,14 @@ def unused_settings(config: Any) -> list[str]:
     controllers = {s.key for s in controller_settings()}
     surfaces = {s.key for s in surface_settings()}
     surface_reads = {s.key for s in SURFACES.get(surface).settings}
+    plant = config["plant.kind"]
+    plant_reads = {s.key for s in PLANTS.get(plant).settings}
+    plants = {s.key for s in plant_settings()}
     for key in sorted(given):
+        if key in plants and key not in plant_reads:
+            warnings.append(
+                f"--set {key}={config[key]!r} has no effect: plant.kind {plant!r} does not read it"
+            )
         if key in controllers and not _uses(config, key):
             why = "has no TD" if key.startswith("td.") else "does not read it"
             warnings.append(

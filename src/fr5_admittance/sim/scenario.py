@@ -183,6 +183,9 @@ def build(
 ) -> Runner:
     """Return a ready-to-run :class:`~fr5_admittance.runner.Runner` for the settings.
 
+    A plant stepped against the wall clock (``wall_clock``, the FR5), or ``realtime.enabled``,
+    gets a :class:`~fr5_admittance.realtime.RealtimeRunner`.
+
     Args:
         config: checked settings of :data:`POLISH_SCHEMA`.
         allow_unstable: build a loop the stability check rejects.
@@ -247,7 +250,14 @@ def build(
         supervisor,
     )
     plant = PLANTS.get(config["plant.kind"]).builder(config, robot, workpiece)
-    runner = Runner(stack, plant, config["sim.steady_window"], workpiece)
+    if getattr(plant, "wall_clock", False) or config["realtime.enabled"]:
+        from ..realtime import RealtimeRunner
+
+        runner = RealtimeRunner(
+            stack, plant, config["sim.steady_window"], workpiece, config["realtime.max_lateness"]
+        )
+    else:
+        runner = Runner(stack, plant, config["sim.steady_window"], workpiece)
     runner.warnings = warnings
     return runner
 

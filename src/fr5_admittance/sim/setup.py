@@ -17,6 +17,7 @@ from ..config import Config
 from ..control.registry import build_controller, check_controller
 from ..errors import InvalidParameter, UnstableSettings
 from ..planning import plan_line, plan_raster
+from ..plants.registry import PLANTS
 from ..runner import log_channels
 from ..stack.supervisor import FORCE_LIMIT_RATIO, LANDING_FRACTION
 from ..world import Workpiece
@@ -179,7 +180,8 @@ def validate(
     """Check the settings together, before any robot is built.
 
     Cross-setting checks the schema cannot make one key at a time: a lag servo has a time
-    constant, the force loop is stable (unless
+    constant, the plant's own check passes (the FR5 needs the supervisor and a ServoJ
+    period), the force loop is stable (unless
     ``allow_unstable``), the safety limits agree with the set force, the run is not far
     larger than meant (:func:`estimate`; unless ``force``), delays and the steady window fit
     the run, and every waypoint of the path lies in the workspace box (the first one outside
@@ -204,7 +206,7 @@ def validate(
             config["path.stepover"],
             f"<= path.width = {config['path.width']:g} [m]",
         )
-    warnings = _check_safety(config)
+    warnings = _check_safety(config) + _check_plant(config)
     if not allow_unstable:
         check_scenario_stability(config)
     safety = safety_settings(config)
@@ -281,6 +283,19 @@ def _check_safety(config: Config) -> list[str]:
         warnings.append(
             f"the force limit {limit:g} N is above safety.sensor_range = {sensor_range:g} N: "
             "a reading beyond the range for two ticks trips it at the range"
+        )
+    return warnings
+
+
+def _check_plant(config: Config) -> list[str]:
+    """The chosen plant's own check of the settings, and what wall-clock pacing needs."""
+    entry = PLANTS.get(config["plant.kind"])
+    warnings = list(entry.check(config)) if entry.check is not None else []
+    if config["realtime.enabled"] and not config["safety.enabled"]:
+        raise InvalidParameter(
+            "safety.enabled",
+            False,
+            "true with realtime.enabled = true (the watchdog stops a run through the supervisor)",
         )
     return warnings
 

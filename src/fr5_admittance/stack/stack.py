@@ -119,6 +119,7 @@ class ControllerStack:
         self._retract_step = self.supervisor.settings.retract_speed * self.dt
         self._v_zero = np.zeros(self.robot.nv)
         self.done = False
+        self._retract_asked = False  # a safe stop from outside asked for a retract
         self.record: StackRecord | None = None
 
     # --- the tick ------------------------------------------------------------------------
@@ -190,7 +191,7 @@ class ControllerStack:
         if self.retract is None:
             sup.force(k, f)
             sup.workspace(k, tip)
-            if sup.status in RETRACT_STATUSES:
+            if sup.status in RETRACT_STATUSES or self._retract_asked:
                 self._begin_retract(k, self.e_prev)
         return f, flags
 
@@ -289,6 +290,22 @@ class ControllerStack:
             self.retract = (*target, self.e_prev)
         elif self.retract is None or self.lift >= sup.settings.retract_distance or result is None:
             self.done = True
+
+    def safe_stop(self, status: str, reason: str) -> None:
+        """Stop the run from outside the tick (a watchdog): hold, then retract if in contact.
+
+        The supervisor takes ``status`` at the coming tick (a status set already stays). If
+        the last measured force was at least ``safety.contact_force`` the tool retracts along
+        the normal from the coming tick on, as after a force-limit abort; otherwise the run
+        ends after the coming tick, whose command is not to be sent (the last one sent is
+        held). Without a supervisor the stop is an error (see ``PassiveSupervisor.trip``).
+        """
+        sup = self.supervisor
+        if sup.tripped or self.done:
+            return
+        sup.trip(status, self.tick, reason)
+        force = self.record.force_measured if self.record is not None else 0.0
+        self._retract_asked = force >= sup.settings.contact_force
 
     def finish(self) -> str:
         """Judge a run that ran every tick of its path (the contact itself); return its status."""

@@ -1,0 +1,271 @@
+"""Runs paced against the wall clock: absolute deadlines, per-tick timing and a watchdog.
+
+:class:`RealtimeRunner` is the :class:`~fr5_admittance.runner.Runner`'s own loop with the
+plant behind a :class:`PacedPlant`, which holds each command until its deadline, measures the
+tick and watches it. Tick ``k`` of period ``dt`` on the grid ``r_k = r_0 + k dt`` (``r_0``:
+when the first reading arrived):
+
+- at ``r_k`` the command of tick ``k - 1`` goes to the plant and its reading comes back (the
+  plant's I/O), then the stack computes the command of tick ``k`` (the compute time);
+- that command's deadline is ``r_{k+1}``; its lateness is the time it was ready minus the
+  deadline (``<= 0``: met, ``> 0``: a missed deadline). A command ready in time is held until
+  its deadline, one ready late is sent at once, and the next deadline is the next grid point
+  at least half a period later, so commands never bunch (the grid points skipped are
+  counted). Deadlines are absolute: a tick that wakes late does not shift the ones after it;
+- the watchdog: a command later than ``max_lateness`` (one period unless given) is a safe
+  stop, status ``deadline_missed``: the arm holds the command sent last and, if the tool was
+  in contact, retracts along the normal (``ControllerStack.safe_stop``). A plant that does
+  not answer in time ends the run itself (:class:`~fr5_admittance.plants.plant.PlantFault`).
+
+Whatever ends the run (its end, an abort, a plant fault, Ctrl-C, an error), the plant is
+closed (the FR5 driver ends its servo stream there), and :attr:`RealtimeRunner.timing`
+summarises the ticks (:meth:`TickTiming.summary`, the ``realtime`` key of ``polish --json``).
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+import time
+from array import array
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .analysis.run_metrics import DEFAULT_STEADY_WINDOW
+from .plants.plant import Observation, Plant, PlantFault
+from .runner import Runner
+from .sim.log import TickLog
+
+if TYPE_CHECKING:
+    from .stack.stack import ControllerStack
+
+__all__ = ["PacedPlant", "RealtimeRunner", "TickTiming"]
+
+#: Fraction of a period a late command's successor waits at least, so commands never bunch.
+MIN_GAP = 0.5
+
+
+def _ms(values: np.ndarray, percent: float) -> float | None:
+    return float(1e3 * np.percentile(values, percent)) if values.size else None
+
+
+class TickTiming:
+    """Per-tick timing of a paced run (see the module doc).
+
+    Args:
+        dt: the control period [s].
+        max_lateness: the watchdog's limit [s].
+
+    Attributes:
+        late: per tick, its command's lateness [s] (``> 0``: missed).
+        compute: per tick, from the reading to the command (stack and log) [s].
+        io: per tick, the plant's step (send the command, read the state) [s].
+        wake: per tick held to its deadline, how late it was sent after it [s].
+        skipped: grid points skipped after late ticks.
+    """
+
+    def __init__(self, dt: float, max_lateness: float) -> None:
+        self.dt, self.max_lateness = dt, max_lateness
+        self.late, self.compute = array("d"), array("d")
+        self.io, self.wake = array("d"), array("d")
+        self.skipped = 0
+
+    @property
+    def ticks(self) -> int:
+        """Commands paced so far."""
+        return len(self.late)
+
+    def summary(self) -> dict[str, Any]:
+        """Return the run's timing: counts, and p50 / p99 / max in ms (``None`` if no tick).
+
+        Keys: ``period_s``, ``ticks``, ``missed`` (ticks whose command was late),
+        ``met_fraction``, ``over_one_period`` (ticks more than one period late),
+        ``skipped_periods``, ``max_lateness_s`` (the watchdog's limit), then
+        ``late_*_ms`` (lateness, 0 for a tick in time), ``compute_*_ms``, ``io_*_ms`` and
+        ``wake_*_ms`` with ``*`` = ``p50``, ``p99``, ``max``.
+        """
+        late = np.frombuffer(self.late) if self.late else np.zeros(0)
+        n = late.size
+        missed = int(np.count_nonzero(late > 0.0))
+        out: dict[str, Any] = {
+            "period_s": self.dt,
+            "ticks": n,
+            "missed": missed,
+            "met_fraction": (n - missed) / n if n else None,
+            "over_one_period": int(np.count_nonzero(late > self.dt)),
+            "skipped_periods": self.skipped,
+            "max_lateness_s": self.max_lateness,
+        }
+        series = {
+            "late": np.maximum(late, 0.0),
+            "compute": np.frombuffer(self.compute) if self.compute else np.zeros(0),
+            "io": np.frombuffer(self.io) if self.io else np.zeros(0),
+            "wake": np.frombuffer(self.wake) if self.wake else np.zeros(0),
+        }
+        for name, values in series.items():
+            out[f"{name}_p50_ms"] = _ms(values, 50)
+            out[f"{name}_p99_ms"] = _ms(values, 99)
+            out[f"{name}_max_ms"] = _ms(values, 100)
+        return out
+
+
+class PacedPlant:
+    """A plant stepped at absolute deadlines, timed and watched (see the module doc).
+
+    Args:
+        plant: the plant to pace.
+        dt: the control period [s].
+        max_lateness: a command later than this calls ``on_late`` [s].
+        on_late: called as ``on_late(lateness)`` after such a command was sent.
+        clock: the clock [s] (monotonic).
+        sleep: how to wait [s].
+    """
+
+    def __init__(
+        self,
+        plant: Plant,
+        dt: float,
+        max_lateness: float,
+        on_late: Callable[[float], None],
+        clock: Callable[[], float] = time.perf_counter,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
+        self.plant, self.dt = plant, dt
+        self.on_late, self.clock, self.sleep = on_late, clock, sleep
+        self.timing = TickTiming(dt, max_lateness)
+        self._deadline = self._observed = 0.0
+
+    @property
+    def truth(self):
+        """The paced plant's truth."""
+        return self.plant.truth
+
+    def reset(self, q0: np.ndarray) -> Observation:
+        """Reset the plant; the grid starts when its first reading arrives."""
+        observation = self.plant.reset(q0)
+        self._observed = now = self.clock()
+        self._deadline = now + self.dt
+        return observation
+
+    def step(self, q_cmd: np.ndarray) -> Observation:
+        """Hold ``q_cmd`` until its deadline (or send it at once if late); step the plant."""
+        clock, timing, deadline = self.clock, self.timing, self._deadline
+        ready = clock()
+        late = ready - deadline
+        timing.compute.append(ready - self._observed)
+        timing.late.append(late)
+        if late < 0.0:
+            self._wait_until(deadline)
+        sent = clock()
+        if late < 0.0:
+            timing.wake.append(sent - deadline)
+        observation = self.plant.step(q_cmd)
+        self._observed = clock()
+        timing.io.append(self._observed - sent)
+        self._deadline = self._next_deadline(deadline, sent)
+        if late > timing.max_lateness:
+            self.on_late(late)
+        return observation
+
+    def _wait_until(self, when: float) -> None:
+        remaining = when - self.clock()
+        while remaining > 0.0:  # a sleep may return early
+            self.sleep(remaining)
+            remaining = when - self.clock()
+
+    def _next_deadline(self, deadline: float, sent: float) -> float:
+        following = deadline + self.dt
+        earliest = sent + MIN_GAP * self.dt
+        if following < earliest:
+            skip = math.ceil((earliest - following) / self.dt)
+            self.timing.skipped += skip
+            following += skip * self.dt
+        return following
+
+    def close(self) -> None:
+        """Close the paced plant."""
+        self.plant.close()
+
+
+class RealtimeRunner(Runner):
+    """A :class:`~fr5_admittance.runner.Runner` paced in wall-clock time (see the module doc).
+
+    Args:
+        stack: the controller stack (with a safety supervisor: the watchdog stops through it).
+        plant: the plant it drives.
+        steady_window: final window of the pressing phases for the band and RMS [s].
+        workpiece: the part (nominal and actual surface), for views and replays.
+        max_lateness: the watchdog's limit [s]; 0 = one control period.
+
+    Attributes:
+        timing: the last run's :class:`TickTiming` (``None`` before a run).
+    """
+
+    def __init__(
+        self,
+        stack: ControllerStack,
+        plant: Plant,
+        steady_window: float = DEFAULT_STEADY_WINDOW,
+        workpiece=None,
+        max_lateness: float = 0.0,
+    ) -> None:
+        super().__init__(stack, plant, steady_window, workpiece)
+        self.max_lateness = max_lateness or stack.dt
+        self.timing: TickTiming | None = None
+
+    def run(
+        self,
+        progress: Callable[[int, int], None] | None = None,
+        on_tick: Callable[[int, TickLog], None] | None = None,
+    ) -> TickLog:
+        """Run every tick of the path in wall-clock time; return the log (see :meth:`Runner.run`).
+
+        A :class:`~fr5_admittance.plants.plant.PlantFault` ends the run with its status (a
+        status set before it stays, the fault joins its reason); the plant is closed on
+        every way out, and ``log.meta["realtime"]`` holds :attr:`timing`'s summary.
+        """
+        inner = self.plant
+        paced = PacedPlant(inner, self.dt, self.max_lateness, self._late)
+        self.timing, self.plant = paced.timing, paced
+        # the objects built so far never become garbage: keep the collector off them, so a
+        # collection in the loop walks only what the loop allocates
+        gc.freeze()
+        try:
+            return super().run(progress, on_tick)
+        except PlantFault as fault:
+            self._plant_stopped(fault)
+            return self.log
+        finally:
+            self.plant = inner
+            gc.unfreeze()
+            try:
+                inner.close()
+            finally:
+                self._close_log(inner)
+
+    def _late(self, lateness: float) -> None:
+        """The watchdog: a command later than ``max_lateness`` stops the run safely."""
+        self.stack.safe_stop(
+            "deadline_missed",
+            f"a command was {1e3 * lateness:.3g} ms late, more than the "
+            f"{1e3 * self.max_lateness:.3g} ms allowed (realtime.max_lateness)",
+        )
+
+    def _plant_stopped(self, fault: PlantFault) -> None:
+        meta, k = self.log.meta, self.stack.tick
+        if meta.get("status", "completed") == "completed":
+            meta.update(status=fault.status, status_tick=k, status_time_s=k * self.dt)
+            meta["reason"] = fault.reason
+        else:
+            meta["reason"] = f"{meta.get('reason', '')}; then {fault.status}: {fault.reason}"
+        self.log.flush()
+
+    def _close_log(self, plant: Plant) -> None:
+        if self.log is None:
+            return
+        self.log.meta["realtime"] = self.timing.summary()
+        answers = getattr(plant, "stop_answers", None)
+        if answers is not None:
+            self.log.meta["robot_stop"] = dict(answers)
