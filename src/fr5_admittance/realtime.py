@@ -7,15 +7,21 @@ when the first reading arrived):
 
 - at ``r_k`` the command of tick ``k - 1`` goes to the plant and its reading comes back (the
   plant's I/O), then the stack computes the command of tick ``k`` (the compute time);
-- that command's deadline is ``r_{k+1}``; its lateness is the time it was ready minus the
-  deadline (``<= 0``: met, ``> 0``: a missed deadline). A command ready in time is held until
-  its deadline, one ready late is sent at once, and the next deadline is the next grid point
-  at least half a period later, so commands never bunch (the grid points skipped are
-  counted). Deadlines are absolute: a tick that wakes late does not shift the ones after it;
+- that command's deadline is ``r_{k+1}``: it is held until then and sent, or sent at once if
+  it is ready only later; its lateness is when it went out minus its deadline, whether the
+  tick overran (I/O and compute longer than the period) or the system woke the loop late. A
+  command more than :data:`MISS_TOLERANCE` of a period late missed its deadline. Deadlines
+  are absolute: a late tick does not shift the ones after it, except that the next deadline
+  is the next grid point at least half a period after the late send, so commands never bunch
+  (the grid points skipped are counted);
 - the watchdog: a command later than ``max_lateness`` (one period unless given) is a safe
   stop, status ``deadline_missed``: the arm holds the command sent last and, if the tool was
   in contact, retracts along the normal (``ControllerStack.safe_stop``). A plant that does
   not answer in time ends the run itself (:class:`~fr5_admittance.plants.plant.PlantFault`).
+
+``priority`` > 0 runs the loop's thread under the real-time scheduler (Linux ``SCHED_FIFO`` at
+that priority) for the run, as a robot PC would; it needs the right to (``CAP_SYS_NICE`` or an
+``rtprio`` limit), which :func:`check_priority` tries before the run.
 
 Whatever ends the run (its end, an abort, a plant fault, Ctrl-C, an error), the plant is
 closed (the FR5 driver ends its servo stream there), and :attr:`RealtimeRunner.timing`
@@ -26,6 +32,7 @@ from __future__ import annotations
 
 import gc
 import math
+import os
 import time
 from array import array
 from collections.abc import Callable
@@ -41,10 +48,60 @@ from .sim.log import TickLog
 if TYPE_CHECKING:
     from .stack.stack import ControllerStack
 
-__all__ = ["PacedPlant", "RealtimeRunner", "TickTiming"]
+__all__ = [
+    "MAX_PRIORITY",
+    "PacedPlant",
+    "RealtimeRunner",
+    "TickTiming",
+    "check_priority",
+    "real_time_priority",
+]
 
 #: Fraction of a period a late command's successor waits at least, so commands never bunch.
 MIN_GAP = 0.5
+#: A command that goes out more than this fraction of a period after its deadline missed it
+#: (the wake-up jitter of a sleeping loop, ~0.1 ms here, is not a miss; 0.8 ms at 8 ms is).
+MISS_TOLERANCE = 0.1
+#: Highest ``SCHED_FIFO`` priority Linux offers.
+MAX_PRIORITY = 99
+
+
+def real_time_priority(priority: int) -> Callable[[], None]:
+    """Run the calling thread under ``SCHED_FIFO`` at ``priority``; return how to undo it.
+
+    ``priority`` 0 changes nothing. Threads started afterwards inherit the policy.
+
+    Raises:
+        PermissionError: the process may not use the real-time scheduler.
+        OSError: the system has no such scheduler.
+    """
+    if not priority:
+        return lambda: None
+    policy, param = os.sched_getscheduler(0), os.sched_getparam(0)
+    os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(priority)))
+    return lambda: os.sched_setscheduler(0, policy, param)
+
+
+def check_priority(priority: int, key: str = "realtime.priority") -> None:
+    """Refuse a real-time priority this process cannot have (tried, then undone).
+
+    Raises:
+        InvalidParameter: names ``key``, the value and what is allowed here.
+    """
+    from .errors import InvalidParameter
+
+    if not priority:
+        return
+    try:
+        real_time_priority(priority)()
+    except (AttributeError, OSError) as error:  # AttributeError: not Linux
+        why = getattr(error, "strerror", None) or "no real-time scheduler on this system"
+        raise InvalidParameter(
+            key,
+            priority,
+            "0 here: this process may not run under the real-time scheduler "
+            f"({why}; it needs CAP_SYS_NICE or an rtprio limit)",
+        ) from None
 
 
 def _ms(values: np.ndarray, percent: float) -> float | None:
@@ -59,18 +116,17 @@ class TickTiming:
         max_lateness: the watchdog's limit [s].
 
     Attributes:
-        late: per tick, its command's lateness [s] (``> 0``: missed).
+        late: per tick, when its command went out minus its deadline [s].
         compute: per tick, from the reading to the command (stack and log) [s].
         io: per tick, the plant's step (send the command, read the state) [s].
-        wake: per tick held to its deadline, how late it was sent after it [s].
+        overruns: ticks whose command was not ready by its deadline.
         skipped: grid points skipped after late ticks.
     """
 
     def __init__(self, dt: float, max_lateness: float) -> None:
         self.dt, self.max_lateness = dt, max_lateness
-        self.late, self.compute = array("d"), array("d")
-        self.io, self.wake = array("d"), array("d")
-        self.skipped = 0
+        self.late, self.compute, self.io = array("d"), array("d"), array("d")
+        self.overruns = self.skipped = 0
 
     @property
     def ticks(self) -> int:
@@ -80,30 +136,30 @@ class TickTiming:
     def summary(self) -> dict[str, Any]:
         """Return the run's timing: counts, and p50 / p99 / max in ms (``None`` if no tick).
 
-        Keys: ``period_s``, ``ticks``, ``missed`` (ticks whose command was late),
-        ``met_fraction``, ``over_one_period`` (ticks more than one period late),
-        ``skipped_periods``, ``max_lateness_s`` (the watchdog's limit), then
-        ``late_*_ms`` (lateness, 0 for a tick in time), ``compute_*_ms``, ``io_*_ms`` and
-        ``wake_*_ms`` with ``*`` = ``p50``, ``p99``, ``max``.
+        Keys: ``period_s``, ``ticks``, ``missed`` (commands more than
+        :data:`MISS_TOLERANCE` of a period late), ``met_fraction``, ``overruns`` (commands
+        not ready by their deadline), ``over_one_period`` (more than a period late),
+        ``skipped_periods``, ``max_lateness_s`` (the watchdog's limit), then ``late_*_ms``,
+        ``compute_*_ms`` and ``io_*_ms`` with ``*`` = ``p50``, ``p99``, ``max``.
         """
-        late = np.frombuffer(self.late) if self.late else np.zeros(0)
+        series = {
+            name: np.frombuffer(values) if values else np.zeros(0)
+            for name, values in (("late", self.late), ("compute", self.compute), ("io", self.io))
+        }
+        late = series["late"]
         n = late.size
-        missed = int(np.count_nonzero(late > 0.0))
+        missed = int(np.count_nonzero(late > MISS_TOLERANCE * self.dt))
         out: dict[str, Any] = {
             "period_s": self.dt,
             "ticks": n,
             "missed": missed,
             "met_fraction": (n - missed) / n if n else None,
+            "overruns": self.overruns,
             "over_one_period": int(np.count_nonzero(late > self.dt)),
             "skipped_periods": self.skipped,
             "max_lateness_s": self.max_lateness,
         }
-        series = {
-            "late": np.maximum(late, 0.0),
-            "compute": np.frombuffer(self.compute) if self.compute else np.zeros(0),
-            "io": np.frombuffer(self.io) if self.io else np.zeros(0),
-            "wake": np.frombuffer(self.wake) if self.wake else np.zeros(0),
-        }
+        series["late"] = np.maximum(late, 0.0)
         for name, values in series.items():
             out[f"{name}_p50_ms"] = _ms(values, 50)
             out[f"{name}_p99_ms"] = _ms(values, 99)
@@ -153,14 +209,14 @@ class PacedPlant:
         """Hold ``q_cmd`` until its deadline (or send it at once if late); step the plant."""
         clock, timing, deadline = self.clock, self.timing, self._deadline
         ready = clock()
-        late = ready - deadline
         timing.compute.append(ready - self._observed)
-        timing.late.append(late)
-        if late < 0.0:
+        if ready < deadline:
             self._wait_until(deadline)
+        else:
+            timing.overruns += 1
         sent = clock()
-        if late < 0.0:
-            timing.wake.append(sent - deadline)
+        late = sent - deadline
+        timing.late.append(late)
         observation = self.plant.step(q_cmd)
         self._observed = clock()
         timing.io.append(self._observed - sent)
@@ -198,6 +254,7 @@ class RealtimeRunner(Runner):
         steady_window: final window of the pressing phases for the band and RMS [s].
         workpiece: the part (nominal and actual surface), for views and replays.
         max_lateness: the watchdog's limit [s]; 0 = one control period.
+        priority: ``SCHED_FIFO`` priority of the loop's thread during a run (0: unchanged).
 
     Attributes:
         timing: the last run's :class:`TickTiming` (``None`` before a run).
@@ -210,9 +267,11 @@ class RealtimeRunner(Runner):
         steady_window: float = DEFAULT_STEADY_WINDOW,
         workpiece=None,
         max_lateness: float = 0.0,
+        priority: int = 0,
     ) -> None:
         super().__init__(stack, plant, steady_window, workpiece)
         self.max_lateness = max_lateness or stack.dt
+        self.priority = priority
         self.timing: TickTiming | None = None
 
     def run(
@@ -232,6 +291,7 @@ class RealtimeRunner(Runner):
         # the objects built so far never become garbage: keep the collector off them, so a
         # collection in the loop walks only what the loop allocates
         gc.freeze()
+        restore = real_time_priority(self.priority)
         try:
             return super().run(progress, on_tick)
         except PlantFault as fault:
@@ -239,6 +299,7 @@ class RealtimeRunner(Runner):
             return self.log
         finally:
             self.plant = inner
+            restore()
             gc.unfreeze()
             try:
                 inner.close()

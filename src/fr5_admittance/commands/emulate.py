@@ -51,6 +51,11 @@ def _options(args: argparse.Namespace) -> dict[str, Any]:
         raise InvalidParameter("--drop", args.drop, "a probability in [0, 1]")
     if args.seed < 0:
         raise InvalidParameter("--seed", args.seed, "a whole number >= 0")
+    if not 0 <= args.priority <= 99:
+        raise InvalidParameter("--priority", args.priority, "a whole number in [0, 99]")
+    from ..realtime import check_priority
+
+    check_priority(args.priority, "--priority")
     faults = []
     for text in args.fault:
         try:
@@ -63,6 +68,7 @@ def _options(args: argparse.Namespace) -> dict[str, Any]:
         "spike": _delay("--spike-ms", args.spike_ms),
         "drop": args.drop,
         "seed": args.seed,
+        "http": args.http,
         "faults": faults,
     }
 
@@ -99,6 +105,9 @@ def _main(args: argparse.Namespace) -> int:
     from ..emulator.server import EmulatorServer
 
     emulator = emulator_for(config, q_start, faults, args.host)
+    from ..realtime import real_time_priority
+
+    real_time_priority(args.priority)  # before the server's threads start: they inherit it
     try:
         server = EmulatorServer(emulator, args.host, args.port, **options)
     except OSError as error:
@@ -186,9 +195,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the jitter and drops")
     parser.add_argument(
+        "--priority",
+        type=int,
+        default=0,
+        help="serve under the real-time scheduler (Linux SCHED_FIFO) at this priority, 1-99",
+    )
+    parser.add_argument(
         "--start-joints",
         metavar="DEG,...",
         help="joints the arm stands at [deg] (default: the scenario's start pose)",
+    )
+    parser.add_argument(
+        "--http",
+        choices=("lean", "stdlib"),
+        default="lean",
+        help="the HTTP request handler: our lean one (default) or the standard library's",
     )
     parser.add_argument("--json", action="store_true", help="one JSON object per line")
     parser.set_defaults(func=_main)

@@ -2,7 +2,9 @@
 
 :class:`EmulatorServer` is the standard library's XML-RPC server, threaded (one thread per
 connection) and speaking HTTP/1.1 with kept-alive connections, in front of an
-:class:`~.controller.EmulatedFr5`. It adds what a network and a controller do to calls:
+:class:`~.controller.EmulatedFr5`. Its requests are read by a lean handler of its own by
+default (``http="stdlib"``: the standard library's handler); the XML-RPC is the standard
+library's either way. It adds what a network and a controller do to calls:
 
 - ``latency`` + a uniform ``jitter`` in ``[0, jitter]`` before every answer [s];
 - ``drop``: each call is lost with this probability: carried out never, answered never (the
@@ -22,7 +24,7 @@ import socket
 import threading
 import xmlrpc.client
 from collections.abc import Iterator
-from socketserver import ThreadingMixIn
+from socketserver import StreamRequestHandler, ThreadingMixIn
 from xmlrpc.server import SimpleXMLRPCRequestHandler, SimpleXMLRPCServer
 
 from ..plants.fr5_protocol import RPC_PATH
@@ -42,8 +44,17 @@ POLL = 0.05
 NO_ANSWER = None
 
 
-class _Handler(SimpleXMLRPCRequestHandler):
-    """One connection: HTTP/1.1 kept alive, each request through the server's gates."""
+#: Longest request line or header line read [bytes], and most header lines.
+MAX_LINE = 8192
+MAX_HEADERS = 100
+
+
+class _StdlibHandler(SimpleXMLRPCRequestHandler):
+    """The standard library's XML-RPC request handler, each call through the server's gates.
+
+    HTTP/1.1 with kept-alive connections; used with ``http="stdlib"`` (the driver is tested
+    against it too, so it is not only ever tested against :class:`_LeanHandler`).
+    """
 
     protocol_version = "HTTP/1.1"
     disable_nagle_algorithm = True
@@ -86,6 +97,80 @@ class _Handler(SimpleXMLRPCRequestHandler):
         """Quiet: a controller does not log each call to stderr."""
 
 
+class _LeanHandler(StreamRequestHandler):
+    """HTTP/1.1 requests read by hand, each answer in one send (the default).
+
+    The standard handler's header parsing costs about 0.4 ms of CPU per call on the 2-core
+    test machine, as much as the driver's whole call; a real controller's server is not
+    written in Python, so the emulator should not make each call cost that much more.
+    """
+
+    disable_nagle_algorithm = True
+
+    def setup(self) -> None:
+        super().setup()
+        self.server.track(self.connection, True)
+
+    def finish(self) -> None:
+        self.server.track(self.connection, False)
+        try:
+            super().finish()
+        except OSError:
+            pass
+
+    def handle(self) -> None:
+        try:
+            while self._one():
+                pass
+        except OSError:  # the client went away
+            return
+
+    def _one(self) -> bool:
+        """Answer one request; return whether the connection stays open."""
+        line = self.rfile.readline(MAX_LINE)
+        if not line:
+            return False
+        parts = line.decode("latin-1").split()
+        if len(parts) != 3 or parts[0] != "POST":
+            self._send(400, b"")
+            return False
+        headers = {}
+        for _ in range(MAX_HEADERS):
+            line = self.rfile.readline(MAX_LINE)
+            if line in (b"\r\n", b"\n", b""):
+                break
+            name, _, value = line.decode("latin-1").partition(":")
+            headers[name.strip().lower()] = value.strip()
+        length = headers.get("content-length", "")
+        if parts[1] not in (RPC_PATH, "/") or not length.isdigit():
+            self._send(404 if length.isdigit() else 411, b"")
+            return False
+        body = self.rfile.read(int(length))
+        try:
+            params, method = xmlrpc.client.loads(body)
+        except Exception:  # not an XML-RPC request
+            self._send(400, b"")
+            return False
+        response = self.server.answer(method, params)
+        if response is NO_ANSWER:
+            return False
+        keep = parts[2] == "HTTP/1.1" and headers.get("connection", "").lower() != "close"
+        self._send(200, response, keep)
+        return keep
+
+    def _send(self, status: int, body: bytes, keep: bool = False) -> None:
+        reason = {200: "OK", 400: "Bad Request", 404: "Not Found", 411: "Length Required"}
+        head = (
+            f"HTTP/1.1 {status} {reason[status]}\r\nServer: fr5-admittance emulator\r\n"
+            f"Content-Type: text/xml\r\nContent-Length: {len(body)}\r\n"
+            f"{'' if keep else 'Connection: close' + chr(13) + chr(10)}\r\n"
+        )
+        self.connection.sendall(head.encode("ascii") + body)
+
+
+_HANDLERS = {"lean": _LeanHandler, "stdlib": _StdlibHandler}
+
+
 class EmulatorServer(ThreadingMixIn, SimpleXMLRPCServer):
     """The emulated controller's XML-RPC server (see the module doc).
 
@@ -98,6 +183,8 @@ class EmulatorServer(ThreadingMixIn, SimpleXMLRPCServer):
         drop: probability that a call is lost, in [0, 1].
         spike: extra delay of a ``spike`` fault's answer [s].
         seed: seed of the jitter and drop draws.
+        http: ``"lean"`` (requests read by hand, one send per answer) or ``"stdlib"`` (the
+            standard library's XML-RPC request handler).
     """
 
     daemon_threads = True
@@ -114,10 +201,9 @@ class EmulatorServer(ThreadingMixIn, SimpleXMLRPCServer):
         drop: float = 0.0,
         spike: float = SPIKE,
         seed: int = 0,
+        http: str = "lean",
     ) -> None:
-        super().__init__(
-            (host, port), _Handler, logRequests=False, allow_none=True, bind_and_activate=True
-        )
+        super().__init__((host, port), _HANDLERS[http], logRequests=False, allow_none=True)
         self.emulator = emulator
         self.latency, self.jitter, self.drop, self.spike = latency, jitter, drop, spike
         self._random = random.Random(seed)

@@ -69,6 +69,13 @@ def _registered(names, what: str):
     return check
 
 
+@allows("a whole number in [0, 99]")
+def _priority(key: str, value: Any, unit: str) -> int:
+    if not 0 <= value <= 99:
+        raise InvalidParameter(key, value, "a whole number in [0, 99] (0: normal scheduling)")
+    return value
+
+
 _controller_kind = _registered(controller_kinds, "controller")
 _surface_kind = _registered(SURFACES.names, "surface")
 _plant_kind = _registered(PLANTS.names, "plant")
@@ -237,6 +244,15 @@ POLISH_SCHEMA = Schema(
             "watchdog: a command later than this is a safe stop (deadline_missed); 0 = one "
             "control period",
             range_check(0.0, 1.0),
+        ),
+        _s(
+            "realtime.priority",
+            0,
+            "",
+            "run the paced loop under the real-time scheduler (Linux SCHED_FIFO) at this "
+            "priority, 1 to 99, as on a robot PC (needs the right to); 0 = normal scheduling",
+            _priority,
+            kind="int",
         ),
         # --- IK -----------------------------------------------------------------------------
         _s("ik.solver", "osqp", "", "QP backend (any installed qpsolvers backend)", kind="str"),

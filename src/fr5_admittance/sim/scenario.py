@@ -254,7 +254,12 @@ def build(
         from ..realtime import RealtimeRunner
 
         runner = RealtimeRunner(
-            stack, plant, config["sim.steady_window"], workpiece, config["realtime.max_lateness"]
+            stack,
+            plant,
+            config["sim.steady_window"],
+            workpiece,
+            config["realtime.max_lateness"],
+            config["realtime.priority"],
         )
     else:
         runner = Runner(stack, plant, config["sim.steady_window"], workpiece)

@@ -291,6 +291,10 @@ def _check_plant(config: Config) -> list[str]:
     """The chosen plant's own check of the settings, and what wall-clock pacing needs."""
     entry = PLANTS.get(config["plant.kind"])
     warnings = list(entry.check(config)) if entry.check is not None else []
+    if config["realtime.priority"]:
+        from ..realtime import check_priority
+
+        check_priority(config["realtime.priority"])
     if config["realtime.enabled"] and not config["safety.enabled"]:
         raise InvalidParameter(
             "safety.enabled",
