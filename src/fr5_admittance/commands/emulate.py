@@ -117,21 +117,21 @@ def _main(args: argparse.Namespace) -> int:
         ) from None
     loopback = args.host == LOOPBACK or args.host.startswith("127.")
     where = "this machine only (loopback)" if loopback else "reachable from the network"
-    _emit(
-        args,
-        {
-            "listening": server.url,
-            "host": args.host,
-            "port": server.port,
-            "loopback": loopback,
-            "scenario": args.scenario,
-            "plant": config["plant.kind"],
-            "dt": config["sim.dt"],
-        },
-        f"emulate: FR5 controller emulator at {server.url} ({where}); plant "
-        f"{config['plant.kind']}, scenario {args.scenario}; Ctrl-C stops it",
-    )
-    try:
+    try:  # from here on, Ctrl-C or SIGTERM stops it and it says what happened
+        _emit(
+            args,
+            {
+                "listening": server.url,
+                "host": args.host,
+                "port": server.port,
+                "loopback": loopback,
+                "scenario": args.scenario,
+                "plant": config["plant.kind"],
+                "dt": config["sim.dt"],
+            },
+            f"emulate: FR5 controller emulator at {server.url} ({where}); plant "
+            f"{config['plant.kind']}, scenario {args.scenario}; Ctrl-C stops it",
+        )
         server.serve()
     except KeyboardInterrupt:
         pass
