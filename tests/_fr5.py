@@ -59,11 +59,12 @@ def polish(port: int, out, capsys, *sets: str, extra=()) -> tuple[int, dict, str
 
 
 class EmulateProcess:
-    """``fr5-admittance emulate --port 0 --json`` of the short run, in its own process."""
+    """``fr5-admittance emulate --port 0 --json`` of the short run (or the whole one), in its
+    own process."""
 
-    def __init__(self, *args: str, sets=()) -> None:
+    def __init__(self, *args: str, sets=(), short: bool = True) -> None:
         argv = [sys.executable, "-m", "fr5_admittance", "emulate", "--port", "0", "--json"]
-        for value in (*SHORT, *sets):
+        for value in (*(SHORT if short else ()), *sets):
             argv += ["--set", value]
         self.process = subprocess.Popen(
             [*argv, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True

@@ -14,8 +14,8 @@ import time
 import xmlrpc.client
 
 import pytest
-from _fr5 import PROCESS_TIMEOUT, SHORT, EmulateProcess, emulated
 
+from _fr5 import PROCESS_TIMEOUT, SHORT, EmulateProcess, emulated
 from fr5_admittance.cli import main
 from fr5_admittance.emulator.controller import NOT_STARTED_BLOCK
 from fr5_admittance.plants.fr5_client import Fr5Client

@@ -11,10 +11,10 @@ import math
 
 import numpy as np
 import pytest
-from _fr5 import emulated, scenario
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from _fr5 import emulated, scenario
 from fr5_admittance.emulator import EmulatedFr5, running
 from fr5_admittance.plants.fr5 import Fr5Plant
 from fr5_admittance.plants.plant import NO_TRUTH, Observation, PlantFault

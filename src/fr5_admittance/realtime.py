@@ -26,6 +26,8 @@ that priority) for the run, as a robot PC would; it needs the right to (``CAP_SY
 Whatever ends the run (its end, an abort, a plant fault, Ctrl-C, an error), the plant is
 closed (the FR5 driver ends its servo stream there), and :attr:`RealtimeRunner.timing`
 summarises the ticks (:meth:`TickTiming.summary`, the ``realtime`` key of ``polish --json``).
+The log's metadata says when (``time.monotonic()``, a clock every process of the machine
+shares) the watchdog or a plant fault set the status: ``status_monotonic_s``.
 """
 
 from __future__ import annotations
@@ -308,6 +310,8 @@ class RealtimeRunner(Runner):
 
     def _late(self, lateness: float) -> None:
         """The watchdog: a command later than ``max_lateness`` stops the run safely."""
+        if not self.stack.supervisor.tripped:
+            self.log.meta["status_monotonic_s"] = time.monotonic()
         self.stack.safe_stop(
             "deadline_missed",
             f"a command was {1e3 * lateness:.3g} ms late, more than the "
@@ -318,6 +322,7 @@ class RealtimeRunner(Runner):
         meta, k = self.log.meta, self.stack.tick
         if meta.get("status", "completed") == "completed":
             meta.update(status=fault.status, status_tick=k, status_time_s=k * self.dt)
+            meta["status_monotonic_s"] = time.monotonic()
             meta["reason"] = fault.reason
         else:
             meta["reason"] = f"{meta.get('reason', '')}; then {fault.status}: {fault.reason}"

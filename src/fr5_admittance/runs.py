@@ -20,7 +20,8 @@ from .status import describe
 __all__ = ["SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
 #: Every key of a run's summary (``polish --json``), in order; a key a run did not get to is
 #: null. ``realtime`` is the deadline statistics of a run paced in wall-clock time
-#: (:meth:`~fr5_admittance.realtime.TickTiming.summary`), null for a simulated run.
+#: (:meth:`~fr5_admittance.realtime.TickTiming.summary`, with ``stops``: a robot's answers to
+#: the stop commands that ended its run), null for a simulated run.
 SUMMARY_KEYS = (
     "scenario",
     "robot",
@@ -115,7 +116,9 @@ def summary_of(loop: Any, name: str, config: Config, elapsed: float) -> dict[str
     summary.update(summarise(loop))
     summary["ticks_per_s"] = loop.log.ticks / elapsed if elapsed > 0 else None
     timing = getattr(loop, "timing", None)  # a run paced in wall-clock time
-    summary["realtime"] = None if timing is None else timing.summary()
+    if timing is not None:
+        summary["realtime"] = timing.summary()
+        summary["realtime"]["stops"] = meta.get("robot_stop")
     return summary
 
 
