@@ -23,6 +23,9 @@ when the first reading arrived):
 that priority) for the run, as a robot PC would; it needs the right to (``CAP_SYS_NICE`` or an
 ``rtprio`` limit), which :func:`check_priority` tries before the run.
 
+A plant stepped against the wall clock (a robot) starts the stack from its measured joints,
+which it let the run start near the planned ones.
+
 Whatever ends the run (its end, an abort, a plant fault, Ctrl-C, an error), the plant is
 closed (the FR5 driver ends its servo stream there), and :attr:`RealtimeRunner.timing`
 summarises the ticks (:meth:`TickTiming.summary`, the ``realtime`` key of ``polish --json``).
@@ -179,6 +182,7 @@ class PacedPlant:
         on_late: called as ``on_late(lateness)`` after such a command was sent.
         clock: the clock [s] (monotonic).
         sleep: how to wait [s].
+        on_start: called with the plant's first observation (``None``: nothing).
     """
 
     def __init__(
@@ -189,9 +193,11 @@ class PacedPlant:
         on_late: Callable[[float], None],
         clock: Callable[[], float] = time.perf_counter,
         sleep: Callable[[float], None] = time.sleep,
+        on_start: Callable[[Observation], None] | None = None,
     ) -> None:
         self.plant, self.dt = plant, dt
         self.on_late, self.clock, self.sleep = on_late, clock, sleep
+        self.on_start = on_start
         self.timing = TickTiming(dt, max_lateness)
         self._deadline = self._observed = 0.0
 
@@ -203,6 +209,8 @@ class PacedPlant:
     def reset(self, q0: np.ndarray) -> Observation:
         """Reset the plant; the grid starts when its first reading arrives."""
         observation = self.plant.reset(q0)
+        if self.on_start is not None:
+            self.on_start(observation)
         self._observed = now = self.clock()
         self._deadline = now + self.dt
         return observation
@@ -288,7 +296,8 @@ class RealtimeRunner(Runner):
         every way out, and ``log.meta["realtime"]`` holds :attr:`timing`'s summary.
         """
         inner = self.plant
-        paced = PacedPlant(inner, self.dt, self.max_lateness, self._late)
+        start = self._start_at_measured if getattr(inner, "wall_clock", False) else None
+        paced = PacedPlant(inner, self.dt, self.max_lateness, self._late, on_start=start)
         self.timing, self.plant = paced.timing, paced
         # the objects built so far never become garbage: keep the collector off them, so a
         # collection in the loop walks only what the loop allocates
@@ -307,6 +316,18 @@ class RealtimeRunner(Runner):
                 inner.close()
             finally:
                 self._close_log(inner)
+
+    def _start_at_measured(self, observation: Observation) -> None:
+        """A robot is where it is: the stack starts from the measured joints.
+
+        The plant let the run start only near the start pose; commanding on from where the
+        arm is, not from the planned joints, keeps the stack's commanded joints the arm's
+        own, and the IK closes the small gap to the path within its velocity and tool-speed
+        limits.
+        """
+        stack = self.stack
+        stack.q0 = np.array(observation.q, dtype=float)
+        stack.reset()
 
     def _late(self, lateness: float) -> None:
         """The watchdog: a command later than ``max_lateness`` stops the run safely."""
