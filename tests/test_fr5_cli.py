@@ -118,3 +118,8 @@ def test_fr5_settings_without_the_fr5_have_no_effect(tmp_path, capsys):
     assert main(argv) == 0
     err = capsys.readouterr().err
     assert "--set fr5.timeout=0.2 has no effect: plant.kind 'kinematic' does not read it" in err
+
+
+def test_the_fault_matrix_is_not_run_on_the_real_arm(capsys):
+    assert main(["faults", "--plant", "fr5"]) == 2
+    assert "--plant 'fr5' is the real arm" in capsys.readouterr().err

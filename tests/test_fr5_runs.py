@@ -220,3 +220,15 @@ def test_ctrl_c_ends_the_servo_stream_saves_the_log_and_exits_130(tmp_path):
     }
     assert 50 <= meta["ticks"] < 384 and len(channels["t"]) == meta["ticks"]
     assert stats["servoj"] == meta["realtime"]["ticks"]
+
+
+def test_a_run_near_the_start_pose_starts_from_where_the_arm_is(tmp_path, capsys):
+    from _fr5 import scenario
+
+    q_start = scenario().q0.copy()
+    q_start[0] += np.radians(0.3)  # within fr5.start_tolerance (0.5 deg)
+    with emulated(q_start=q_start) as (_, server):
+        code, summary, _ = polish(server.port, tmp_path, capsys, *PATIENT)
+    assert code == 0 and summary["status"] == "completed"
+    channels, _ = load_log(tmp_path / "fr5-experiment-fr5-fr5-TDAAC" / "log.npz")
+    assert channels["q"][0] == pytest.approx(q_start, abs=1e-12)

@@ -38,6 +38,12 @@ def _main(args: argparse.Namespace) -> int:
             )
     if args.plant is not None:
         PLANTS.get(args.plant)  # refuses an unknown plant by name
+        if args.plant == "fr5":
+            raise ConfigError(
+                "--plant 'fr5' is the real arm: the fault matrix corrupts a simulated plant's "
+                "sensor and servo; run it on a simulated plant (or inject faults with "
+                "`fr5-admittance emulate --fault`)"
+            )
     controllers = tuple(args.controller) if args.controller else MATRIX_CONTROLLERS
     faults = [f for f in FAULTS if not args.fault or f.name in args.fault]
     results = run_matrix(controllers, faults, plant=args.plant)
