@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import errno
+import gc
 import json
 import math
 from typing import Any
@@ -108,6 +109,7 @@ def _main(args: argparse.Namespace) -> int:
     from ..realtime import real_time_priority
 
     real_time_priority(args.priority)  # before the server's threads start: they inherit it
+    gc.freeze()  # what is built never becomes garbage: collections walk only the calls' objects
     try:
         server = EmulatorServer(emulator, args.host, args.port, **options)
     except OSError as error:
