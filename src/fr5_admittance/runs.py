@@ -19,7 +19,10 @@ from .status import describe
 
 __all__ = ["SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
 #: Every key of a run's summary (``polish --json``), in order; a key a run did not get to is
-#: null. ``realtime`` is the deadline statistics of a run paced in wall-clock time
+#: null. ``*_true_N``: the force metrics of the plant's true contact force along the tool
+#: (null for a plant without truth, such as the real arm); ``payload``: the tool on the sensor
+#: the stack took off the readings (null if none); ``plant_info``: what the plant says of
+#: itself; ``realtime``: the deadline statistics of a run paced in wall-clock time
 #: (:meth:`~fr5_admittance.realtime.TickTiming.summary`, with ``stops``: a robot's answers to
 #: the stop commands that ended its run), null for a simulated run.
 SUMMARY_KEYS = (
@@ -43,6 +46,10 @@ SUMMARY_KEYS = (
     "rms_N",
     "settling_time_s",
     "rise_time_s",
+    "peak_true_N",
+    "overshoot_true_N",
+    "steady_state_band_true_N",
+    "rms_true_N",
     "path_error_rms_mm",
     "path_error_max_mm",
     "min_joint_margin_rad",
@@ -50,6 +57,8 @@ SUMMARY_KEYS = (
     "ik_median_us",
     "ik_p99_us",
     "ticks_per_s",
+    "payload",
+    "plant_info",
     "realtime",
 )
 
@@ -115,6 +124,11 @@ def summary_of(loop: Any, name: str, config: Config, elapsed: float) -> dict[str
     )
     summary.update(summarise(loop))
     summary["ticks_per_s"] = loop.log.ticks / elapsed if elapsed > 0 else None
+    payload = loop.stack.payload
+    if payload is not None:
+        source = "identified" if loop.calibration is not None else "stored"
+        summary["payload"] = {"source": source, **payload.as_dict()}
+    summary["plant_info"] = dict(getattr(loop.plant, "metadata", None) or {})
     timing = getattr(loop, "timing", None)  # a run paced in wall-clock time
     if timing is not None:
         summary["realtime"] = timing.summary()

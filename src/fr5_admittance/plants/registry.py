@@ -30,6 +30,9 @@ class PlantEntry:
         doc: one line saying what it is.
         check: ``check(settings) -> warnings``, raising ``InvalidParameter`` for settings the
             plant cannot run with (``None``: no check).
+        reads_tool_weight: whether its F/T reading includes the tool's weight, as a real
+            sensor's does (then ``payload.compensation = "auto"`` identifies the tool), or a
+            function of the settings that says so.
     """
 
     name: str
@@ -37,6 +40,12 @@ class PlantEntry:
     settings: tuple[Setting, ...] = ()
     doc: str = ""
     check: Callable[[Mapping[str, Any]], list[str]] | None = None
+    reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True
+
+    def weighs_tool(self, settings: Mapping[str, Any]) -> bool:
+        """Whether this plant's reading includes the tool's weight under ``settings``."""
+        weighs = self.reads_tool_weight
+        return bool(weighs(settings) if callable(weighs) else weighs)
 
 
 PLANTS: Registry[PlantEntry] = Registry("plant", "plant.kind", "fr5_admittance.plants")
@@ -49,9 +58,10 @@ def register_plant(
     doc: str = "",
     replace: bool = False,
     check: Callable[[Mapping[str, Any]], list[str]] | None = None,
+    reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True,
 ) -> PlantEntry:
     """Register a plant under ``name`` (see the module doc); return its entry."""
-    entry = PlantEntry(name, builder, tuple(settings), doc, check)
+    entry = PlantEntry(name, builder, tuple(settings), doc, check, reads_tool_weight)
     return PLANTS.register(name, entry, replace)
 
 
