@@ -1,6 +1,7 @@
 """Deadlines met by ``polish --robot`` against ``emulate`` on this machine, at 8 ms.
 
-Each round starts ``fr5-admittance emulate --port 0`` (the kinematic plant of the scenario) and
+Each round starts ``fr5-admittance emulate --port 0`` (the scenario's kinematic plant, or
+``--plant mujoco``: the MuJoCo plant, stepped by each ServoJ in the emulator's process) and
 runs ``fr5-admittance polish --robot fr5://127.0.0.1:PORT --json`` against it, both as their
 own processes, as a user would; it reads the run's ``realtime`` statistics and the emulator's
 count of ServoJ carried out. Rounds alternate between normal scheduling and, if this process
@@ -12,6 +13,7 @@ at least 99 % of its deadlines.
 
     .venv/bin/python benchmarks/realtime_fr5.py --rounds 3
     .venv/bin/python benchmarks/realtime_fr5.py --rounds 1 --short    # 3 s runs
+    .venv/bin/python benchmarks/realtime_fr5.py --rounds 3 --plant mujoco
 
 ``--short``: the 40 mm pass the tests use instead of the whole fr5-experiment raster (3003
 ticks, 24 s a round).
@@ -47,11 +49,11 @@ def _may_use_real_time() -> bool:
         return False
 
 
-def one_round(scenario_sets: list[str], priority: int) -> dict:
+def one_round(scenario_sets: list[str], priority: int, plant: str = "kinematic") -> dict:
     python = [sys.executable, "-m", "fr5_admittance"]
     emulate = subprocess.Popen(
         [*python, "emulate", "--port", "0", "--json", "--priority", str(priority)]
-        + _sets(scenario_sets),
+        + ["--plant", plant, *_sets(scenario_sets)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -59,6 +61,7 @@ def one_round(scenario_sets: list[str], priority: int) -> dict:
     try:
         port = json.loads(emulate.stdout.readline())["port"]
         sets = [*scenario_sets, "realtime.max_lateness=0.1", f"realtime.priority={priority}"]
+        sets += ["log.plots=false", "log.csv=false"]  # the run is measured, not its files
         load_before = os.getloadavg()
         with tempfile.TemporaryDirectory() as out:
             start = time.perf_counter()
@@ -80,6 +83,7 @@ def one_round(scenario_sets: list[str], priority: int) -> dict:
     timing = summary["realtime"]
     return {
         "priority": priority,
+        "plant": plant,
         "status": summary["status"],
         "exit_code": polish.returncode,
         "servoj_carried_out": stats["servoj"],
@@ -93,10 +97,15 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=3, help="rounds per schedule")
     parser.add_argument("--short", action="store_true", help="the tests' 40 mm pass")
+    parser.add_argument(
+        "--plant", default="kinematic", choices=("kinematic", "mujoco"), help="emulated plant"
+    )
     args = parser.parse_args()
     scenario_sets = SHORT if args.short else []
     priorities = [0, PRIORITY] if _may_use_real_time() else [0]
-    rounds = [one_round(scenario_sets, p) for _ in range(args.rounds) for p in priorities]
+    rounds = [
+        one_round(scenario_sets, p, args.plant) for _ in range(args.rounds) for p in priorities
+    ]
     by_priority = {}
     for p in priorities:
         mine = [r for r in rounds if r["priority"] == p]
@@ -115,6 +124,7 @@ def main() -> int:
     result = {
         "benchmark": "realtime_fr5",
         "scenario": "fr5-experiment" + (" (short pass)" if args.short else ""),
+        "plant": args.plant,
         "period_s": 0.008,
         "target_met_fraction": TARGET,
         "cpus": os.cpu_count(),

@@ -21,9 +21,11 @@ from fr5_admittance.runs import load_scenario
 
 #: A short fr5-experiment run: 0.5 s dwell, one 40 mm pass (384 ticks, about 3 s at 8 ms).
 SHORT = ('path.kind="line"', "path.length=0.04", "path.dwell=0.5", "sim.steady_window=0.3")
+#: What a test's polish writes: the log and the summary, not the figures nor the CSV.
+LEAN = ("log.plots=false", "log.csv=false")
 #: An emulator in a thread shares the test process's interpreter lock with the run: a watchdog
 #: and a timeout that tolerate that, for the tests whose subject is not the timing.
-PATIENT = ("realtime.max_lateness=0.5", "fr5.timeout=2.0")
+PATIENT = ("realtime.max_lateness=1.0", "fr5.timeout=2.0")
 #: Wait at most this long for a process to start listening, or to end [s].
 PROCESS_TIMEOUT = 120.0
 
@@ -46,7 +48,7 @@ def polish_argv(port: int, out, *sets: str, extra=()) -> list[str]:
     """``polish --robot fr5://127.0.0.1:PORT`` of the short run, with ``sets``."""
     argv = ["polish", "--scenario", "fr5-experiment", "--robot", f"fr5://127.0.0.1:{port}"]
     argv += ["--json", "--out", str(out), *extra]
-    for value in (*SHORT, *sets):
+    for value in (*SHORT, *LEAN, *sets):
         argv += ["--set", value]
     return argv
 
@@ -75,9 +77,13 @@ class EmulateProcess:
         self.listening = json.loads(line)
         self.port = self.listening["port"]
 
-    def stop(self) -> dict:
-        """Stop it (SIGTERM, as Ctrl-C) if still running; return its final stats."""
-        if self.process.poll() is None:
+    def stop(self, ends_by_itself: bool = False) -> dict:
+        """Stop it (SIGTERM, as Ctrl-C) if still running; return its final stats.
+
+        ``ends_by_itself``: it is ending on its own (a disconnect fault): wait for that, as a
+        SIGTERM sent while it is past its handler would kill it.
+        """
+        if not ends_by_itself and self.process.poll() is None:
             self.process.send_signal(signal.SIGTERM)
         out, err = self.process.communicate(timeout=PROCESS_TIMEOUT)
         assert self.process.returncode == 0, err

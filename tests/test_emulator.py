@@ -179,6 +179,7 @@ def test_emulate_listens_on_loopback_says_so_and_stops_with_its_counts():
     assert stats["calls"] == {"ServoMoveStart": 1} and stats["servoing"] is True
 
 
+@pytest.mark.slow  # a second emulate process; the JSON one above says loopback in the default run
 def test_emulate_in_words_names_the_loopback_address():
     argv = [sys.executable, "-m", "fr5_admittance", "emulate", "--port", "0"]
     for value in SHORT:

@@ -9,7 +9,7 @@ import socket
 
 import pytest
 
-from _fr5 import SHORT, emulated, polish, scenario
+from _fr5 import LEAN, SHORT, emulated, polish, scenario
 from fr5_admittance.cli import main
 from fr5_admittance.status import EXIT_CODES
 
@@ -78,6 +78,8 @@ def test_a_dry_run_with_nobody_listening_is_a_lost_connection(tmp_path, capsys):
 
 
 ROBOT = ["--robot", "fr5://127.0.0.1:9"]  # refused before anything would connect to it
+STORED = ["--set", 'payload.compensation="stored"', "--set", "payload.mass=1.2"]
+STORED += ["--set", "payload.com=[0, 0, 0.09]"]
 
 
 @pytest.mark.parametrize(
@@ -94,6 +96,11 @@ ROBOT = ["--robot", "fr5://127.0.0.1:9"]  # refused before anything would connec
         ([*ROBOT, "--set", "fr5.force_sign=2"], "+1 or -1"),
         ([*ROBOT, "--set", "fr5.payload_cog=[1, 2]"], "fr5.payload_cog"),
         ([*ROBOT, "--set", 'fr5.servoj_form="9"'], "fr5.servoj_form"),
+        ([*ROBOT, "--set", 'payload.compensation="identify"'], "payload.compensation = 'identify'"),
+        (
+            [*ROBOT, *STORED, "--set", "fr5.payload_mass=1.2"],
+            "fr5.payload_mass = 1.2 is not allowed: expected 0 and fr5.payload_cog = []",
+        ),
         ([*ROBOT, "--set", "fr5.start_tolerance=1"], "fr5.start_tolerance"),
         ([*ROBOT, "--set", "realtime.max_lateness=-1"], "realtime.max_lateness"),
         ([*ROBOT, "--set", "realtime.priority=100"], "realtime.priority"),
@@ -113,7 +120,7 @@ def test_robot_settings_are_refused_before_anything_runs(args, says, tmp_path, c
 
 def test_fr5_settings_without_the_fr5_have_no_effect(tmp_path, capsys):
     argv = ["polish", "--scenario", "fr5-experiment", "--json", "--out", str(tmp_path)]
-    for value in (*SHORT, "fr5.timeout=0.2"):
+    for value in (*SHORT, *LEAN, "fr5.timeout=0.2"):
         argv += ["--set", value]
     assert main(argv) == 0
     err = capsys.readouterr().err
@@ -123,3 +130,22 @@ def test_fr5_settings_without_the_fr5_have_no_effect(tmp_path, capsys):
 def test_the_fault_matrix_is_not_run_on_the_real_arm(capsys):
     assert main(["faults", "--plant", "fr5"]) == 2
     assert "--plant 'fr5' is the real arm" in capsys.readouterr().err
+
+
+def test_the_real_arm_takes_a_stored_payload_and_is_not_moved_to_identify_one():
+    from fr5_admittance.runs import load_scenario
+    from fr5_admittance.sim.arm_settings import payload_mode, unused_settings
+
+    robot = ['plant.kind="fr5"', *SHORT]
+    # its sensor reads the tool's weight, but auto does not identify it on the arm: off (the
+    # start pose's zero takes the weight off there), or stored when given
+    config = load_scenario("fr5-experiment", overrides=[*robot, "payload.tilt=0.5"])
+    assert payload_mode(config) == "off"
+    assert (
+        "--set payload.tilt=0.5 has no effect: payload.compensation is 'auto' and plant.kind "
+        "'fr5' is not moved to identify" in unused_settings(config)
+    )
+    stored = [*robot, 'payload.compensation="stored"', "payload.mass=1.2"]
+    assert payload_mode(load_scenario("fr5-experiment", overrides=stored)) == "stored"
+    simulated = load_scenario("fr5-experiment", overrides=['plant.kind="mujoco"', *SHORT])
+    assert payload_mode(simulated) == "identify"

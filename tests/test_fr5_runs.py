@@ -30,15 +30,18 @@ from _fr5 import (
 )
 from fr5_admittance.planning import Phase
 from fr5_admittance.plants.fr5_protocol import meaning
-from fr5_admittance.runs import run_scenario
+from fr5_admittance.robot.tool import PolishingTool
+from fr5_admittance.runs import load_scenario, run_scenario
 from fr5_admittance.sim.log import load_log
+from fr5_admittance.sim.scenario import TRUE_FORCE_KEYS
 from fr5_admittance.status import EXIT_CODES
 
 DT = 0.008
 #: The watchdog of runs whose subject is not it: a busy 2-core machine delays a tick past
-#: 8 ms now and then (by 0.4 s once, seen in the benchmark), which the default one-period
-#: watchdog rightly stops (tested below and in test_realtime.py).
-CALM = ("realtime.max_lateness=0.5",)
+#: 8 ms now and then (by 0.4 s once in the benchmark, past 0.5 s at a load of 15), which the
+#: default one-period watchdog rightly stops (tested in test_realtime.py); and a call's answer
+#: past the default 50 ms timeout.
+CALM = ("realtime.max_lateness=1.0", "fr5.timeout=0.5")
 
 
 def _slack(summary: dict) -> float:
@@ -66,7 +69,9 @@ def _check_stopped(stats: dict) -> None:
     assert events[0][2] >= stats["last_servoj_wall"] and stats["servoing"] is False
 
 
-@pytest.mark.parametrize("zero", [True, False])
+# zeroed: slow (the MuJoCo test below zeroes the sensor in the default run); unzeroed: the
+# exact equivalence, default
+@pytest.mark.parametrize("zero", [pytest.param(True, marks=pytest.mark.slow), False])
 def test_a_run_on_the_emulator_ends_as_the_offline_run(zero, tmp_path, capsys):
     sets = [*CALM, f"fr5.zero_sensor={'true' if zero else 'false'}"]
     with EmulateProcess() as emulate:
@@ -87,6 +92,36 @@ def test_a_run_on_the_emulator_ends_as_the_offline_run(zero, tmp_path, capsys):
     assert timing["stops"] == {"ServoMoveEnd": 0, "StopMotion": 0}
     assert stats["servoj_without_start"] == 0 and not stats["refused"]
     _check_stopped(stats)
+    for key in TRUE_FORCE_KEYS:  # a robot has no ground truth; the simulation has
+        assert summary[key] is None and offline[key] is not None
+    assert summary["plant_info"]["plant"] == "fr5" and summary["payload"] is None
+
+
+def test_the_mujoco_emulator_and_a_stored_tool_payload_end_as_offline(tmp_path, capsys):
+    # the MuJoCo plant's sensor reads the tool's weight: offline the stack identifies it
+    # (payload.compensation = auto); on the robot it is stored, the sensor zeroed at the start
+    # pose, where the stored tool's weight then is the zero's offsets
+    config = load_scenario("fr5-experiment", overrides=list(SHORT))
+    mass, offset = config["robot.tool_mass"], config["robot.tool_offset"]
+    com = [float(c) for c in PolishingTool(offset, mass).inertia().lever]
+    stored = ['payload.compensation="stored"', f"payload.mass={mass}", f"payload.com={com}"]
+    with EmulateProcess("--plant", "mujoco") as emulate:
+        assert emulate.listening["plant"] == "mujoco"
+        code, summary, _ = polish(emulate.port, tmp_path, capsys, *CALM, *stored)
+        stats = emulate.stop()
+    offline = _offline('plant.kind="mujoco"')
+    assert offline["payload"]["source"] == "identified"
+    assert code == 0 and summary["status"] == offline["status"] == "completed"
+    assert summary["peak_N"] == pytest.approx(offline["peak_N"], rel=0.1)
+    payload = summary["payload"]
+    assert payload["source"] == "stored" and payload["mass_kg"] == mass
+    # the tool hangs straight down at the start: the zero holds its whole weight along z
+    assert abs(payload["force_bias_N"][2]) == pytest.approx(mass * 9.81, rel=0.02)
+    for key in TRUE_FORCE_KEYS:
+        assert summary[key] is None and offline[key] is not None
+    assert stats["servoj"] == summary["realtime"]["ticks"] == summary["ticks"] - 1
+    assert stats["calls"]["FT_SetZero"] == 1 and not stats["refused"]
+    _check_stopped(stats)
 
 
 @pytest.mark.slow
@@ -95,7 +130,7 @@ def test_the_whole_fr5_experiment_on_the_emulator(tmp_path, capsys):
 
     with EmulateProcess(short=False) as emulate:
         argv = ["polish", "--scenario", "fr5-experiment", "--json", "--out", str(tmp_path)]
-        argv += ["--robot", f"fr5://127.0.0.1:{emulate.port}", "--set", CALM[0]]
+        argv += ["--robot", f"fr5://127.0.0.1:{emulate.port}", "--set", CALM[0], "--set", CALM[1]]
         code = main(argv)
         summary = json.loads(capsys.readouterr().out)
         stats = emulate.stop()
@@ -123,7 +158,7 @@ def test_a_safety_stop_mid_run_stops_the_servo_stream_within_a_period(tmp_path, 
 def test_a_disconnect_is_a_lost_connection_within_two_periods(tmp_path, capsys):
     with EmulateProcess("--fault", "disconnect@0.8") as emulate:
         code, summary, _ = polish(emulate.port, tmp_path, capsys, *CALM)
-        stats = emulate.stop()  # it ended by itself after the disconnect
+        stats = emulate.stop(ends_by_itself=True)  # the disconnect ends it
     fired = _fired(stats, "disconnect")
     assert code == EXIT_CODES["connection_lost"] and summary["status"] == "connection_lost"
     assert "closed the connection" in summary["reason"]
@@ -138,7 +173,7 @@ def test_a_disconnect_is_a_lost_connection_within_two_periods(tmp_path, capsys):
 def test_latency_spikes_of_20_ms_are_counted_and_the_force_stays_below_its_limit(tmp_path, capsys):
     spikes = [arg for t in (0.7, 1.2, 1.7, 2.2) for arg in ("--fault", f"spike@{t}")]
     with EmulateProcess(*spikes, "--spike-ms", "20") as emulate:
-        code, summary, _ = polish(emulate.port, tmp_path, capsys, *CALM, "fr5.timeout=0.5")
+        code, summary, _ = polish(emulate.port, tmp_path, capsys, *CALM)
         stats = emulate.stop()
     assert len(stats["faults"]) == 4
     assert code == 0 and summary["status"] == "completed"
@@ -148,6 +183,7 @@ def test_latency_spikes_of_20_ms_are_counted_and_the_force_stays_below_its_limit
     assert summary["peak_N"] < summary["force_limit_N"]
 
 
+@pytest.mark.slow  # the watchdog's safe stop is in the default run in test_realtime.py
 def test_a_spike_beyond_the_watchdog_is_a_safe_stop_that_retracts(tmp_path, capsys):
     # a 150 ms spike against a 0.1 s watchdog: far beyond what a busy machine adds by itself
     with EmulateProcess("--fault", "spike@0.6", "--spike-ms", "150") as emulate:
@@ -186,11 +222,12 @@ def test_error_14_before_the_run_moves_nothing(tmp_path, capsys):
 
 def test_a_hung_controller_is_a_lost_connection_after_its_timeout(tmp_path, capsys):
     with emulated(faults=["hang@0.8"]) as (emulator, server):
-        code, summary, _ = polish(server.port, tmp_path, capsys, *CALM, "fr5.timeout=0.05")
+        # 0.2 s: short, and longer than a busy machine holds a thread emulator's answer
+        code, summary, _ = polish(server.port, tmp_path, capsys, *CALM, "fr5.timeout=0.2")
         fired = _fired(emulator.stats(), "hang")
-    assert code == EXIT_CODES["connection_lost"] and "within 50 ms" in summary["reason"]
+    assert code == EXIT_CODES["connection_lost"] and "within 200 ms" in summary["reason"]
     _, meta = load_log(tmp_path / "fr5-experiment-fr5-fr5-TDAAC" / "log.npz")
-    assert meta["status_monotonic_s"] - fired["wall"] < 0.05 + DT + _slack(summary)
+    assert meta["status_monotonic_s"] - fired["wall"] < 0.2 + DT + _slack(summary)
     for method in ("ServoMoveEnd", "StopMotion"):
         assert "no answer" in summary["realtime"]["stops"][method]
 

@@ -153,3 +153,16 @@ def test_auto_is_off_without_the_weight():
     config = load_scenario("fr5-experiment")
     runner = build(config)
     assert runner.calibration is None and runner.stack.payload is None
+
+
+def test_a_payload_on_a_sensor_zeroed_at_rest_reads_zero_there_and_its_weight_elsewhere():
+    tool = Payload(TOOL_MASS, tuple(TRUE_COM), (0.4, -0.2, 1.0), (0.01, 0.02, -0.03))
+    R0, R1 = WELL_SPREAD[0], WELL_SPREAD[3]
+    # what a sensor zeroed at R0 reads at rest: the weight's change since R0
+    reading = np.array(tool.wrench(R1)) - np.array(tool.wrench(R0))
+    zeroed = tool.zeroed(R0)
+    assert (zeroed.mass, zeroed.com) == (tool.mass, tool.com)
+    assert np.allclose(zeroed.wrench(R0), 0.0, atol=1e-12)
+    assert np.allclose(zeroed.compensate(reading, R1), 0.0, atol=1e-12)
+    assert np.linalg.norm(reading[:3]) > 0.5 * TOOL_MASS * 9.81  # the tilt moved the weight
+    assert zeroed.zeroed(R1).force_bias != zeroed.force_bias  # each zero sets its own

@@ -143,9 +143,12 @@ class StallingPlant:
         self.closed += 1
 
 
-#: The watchdog of the runs that do not test it: at 0.1 s, a busy machine's late wake-ups
-#: (up to ~12 ms seen on 2 shared cores) do not end them.
-PATIENT = "realtime.max_lateness=0.1"
+#: The watchdog of the runs that do not test it: at 1 s, a busy machine's late wake-ups
+#: (past 0.5 s seen at a load of 15 on 2 shared cores) do not end them.
+PATIENT = "realtime.max_lateness=1.0"
+#: The watchdog of the stall tests, and the stall that trips it [s]: far beyond a busy
+#: machine's late wake-ups, so that only the stall trips it.
+WATCHDOG, STALL = "realtime.max_lateness=0.4", 0.6
 
 
 def _paced_run(*sets: str):
@@ -157,9 +160,10 @@ def _paced_run(*sets: str):
 
 
 def test_a_late_tick_in_contact_is_a_safe_stop_that_retracts():
-    # the watchdog at 20 ms here (not the default one period) so that only the stall trips it
-    config, loop = _paced_run("realtime.max_lateness=0.02")
-    loop.plant = StallingPlant(loop.plant, at=110, stall=0.05)  # 0.88 s: pressing at 10 N
+    # the watchdog at 0.4 s here (not the default one period) so that only the stall trips
+    # it, not a busy machine's late wake-up (20 ms was passed once by one, before the stall)
+    config, loop = _paced_run(WATCHDOG)
+    loop.plant = StallingPlant(loop.plant, at=110, stall=STALL)  # 0.88 s: pressing at 10 N
     loop.run()
     meta, log = loop.log.meta, loop.log.view()
     assert meta["status"] == "deadline_missed" and "ms late" in meta["reason"]
@@ -177,8 +181,8 @@ def test_a_late_tick_in_contact_is_a_safe_stop_that_retracts():
 
 
 def test_a_late_tick_out_of_contact_holds_and_stops():
-    _, loop = _paced_run("realtime.max_lateness=0.02")
-    loop.plant = StallingPlant(loop.plant, at=3, stall=0.05)  # resting on the part at 0 N
+    _, loop = _paced_run(WATCHDOG)
+    loop.plant = StallingPlant(loop.plant, at=3, stall=STALL)  # resting on the part at 0 N
     loop.run()
     meta, log = loop.log.meta, loop.log.view()
     assert meta["status"] == "deadline_missed"

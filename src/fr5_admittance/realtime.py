@@ -24,7 +24,11 @@ that priority) for the run, as a robot PC would; it needs the right to (``CAP_SY
 ``rtprio`` limit), which :func:`check_priority` tries before the run.
 
 A plant stepped against the wall clock (a robot) starts the stack from its measured joints,
-which it let the run start near the planned ones.
+which it let the run start near the planned ones; if it zeroed its F/T sensor there
+(``zero_sensor``), a stored tool payload's offsets are set to that zero
+(:meth:`~fr5_admittance.stack.payload.Payload.zeroed`). A payload identification (a simulated
+plant's) runs before the timed run, unpaced; a robot's payload is stored, never identified by
+moving it here.
 
 Whatever ends the run (its end, an abort, a plant fault, Ctrl-C, an error), the plant is
 closed (the FR5 driver ends its servo stream there), and :attr:`RealtimeRunner.timing`
@@ -46,6 +50,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .analysis.run_metrics import DEFAULT_STEADY_WINDOW
+from .errors import Fr5AdmittanceError
 from .plants.plant import Observation, Plant, PlantFault
 from .runner import Runner
 from .sim.log import TickLog
@@ -283,6 +288,7 @@ class RealtimeRunner(Runner):
         self.max_lateness = max_lateness or stack.dt
         self.priority = priority
         self.timing: TickTiming | None = None
+        self._zeroes_sensor = False
 
     def run(
         self,
@@ -296,7 +302,16 @@ class RealtimeRunner(Runner):
         every way out, and ``log.meta["realtime"]`` holds :attr:`timing`'s summary.
         """
         inner = self.plant
-        start = self._start_at_measured if getattr(inner, "wall_clock", False) else None
+        robot = getattr(inner, "wall_clock", False)
+        if self.calibration is not None and self.stack.payload is None:
+            if robot:  # the settings refuse this; never move a robot unpaced
+                raise Fr5AdmittanceError(
+                    "payload identification is not run on a plant paced in wall-clock time: "
+                    "use payload.compensation = 'stored'"
+                )
+            self.calibrate()  # a simulated plant's set-up, before the timed run
+        start = self._start_at_measured if robot else None
+        self._zeroes_sensor = bool(getattr(inner, "zero_sensor", False))
         paced = PacedPlant(inner, self.dt, self.max_lateness, self._late, on_start=start)
         self.timing, self.plant = paced.timing, paced
         # the objects built so far never become garbage: keep the collector off them, so a
@@ -328,6 +343,10 @@ class RealtimeRunner(Runner):
         stack = self.stack
         stack.q0 = np.array(observation.q, dtype=float)
         stack.reset()
+        if stack.payload is not None and self._zeroes_sensor:
+            # the sensor was zeroed here, at rest: the stored tool's weight at this
+            # orientation is in the zero already
+            stack.payload = stack.payload.zeroed(stack.sensor_rotation(stack.q0))
 
     def _late(self, lateness: float) -> None:
         """The watchdog: a command later than ``max_lateness`` stops the run safely."""

@@ -205,4 +205,11 @@ LOG: tuple[Setting, ...] = (
         kind="int",
     ),
     setting("log.csv", True, "", "also write the log as CSV (log.csv)", kind="bool"),
+    setting(
+        "log.plots",
+        True,
+        "",
+        "also draw the force, path and joints figures (force.png, path.png, joints.png)",
+        kind="bool",
+    ),
 )

@@ -9,7 +9,7 @@ the loop with a progress bar and writes into ``OUT/SCENARIO-ROBOT-PLANT-CONTROLL
     summary.json   the metrics and status (the keys of --json), the files written
     force.png      force against time (setpoints, force limit, where an abort happened)
     path.png       the tool path against the plan
-    joints.png     each joint between its limits
+    joints.png     each joint between its limits (these three unless log.plots = false)
     replay.html    the 3-D replay (with --viz html)
 
 OUT is ``--out`` (default ``results/polish``). It prints a summary, or one JSON object with
@@ -219,8 +219,6 @@ def run_polish(
 
 def _write(loop: Any, summary: dict[str, Any], folder: Path, config, viz) -> dict[str, str]:
     """Write the run's files, log first; return ``{name: path}``; say what a Ctrl-C left."""
-    from ..analysis.arm_plots import write_run_plots
-
     saved: dict[str, str] = {}
     summary["files"] = saved
     log = loop.log
@@ -244,6 +242,10 @@ def _write(loop: Any, summary: dict[str, Any], folder: Path, config, viz) -> dic
         return log.save_csv(folder / "log.csv") if config["log.csv"] else None
 
     def write_plots() -> dict[str, Path]:
+        if not config["log.plots"]:
+            return {}
+        from ..analysis.arm_plots import write_run_plots
+
         data = log.sampled(PLOT_ROWS)
         limits = loop.robot.limits
         return write_run_plots(

@@ -289,7 +289,11 @@ class EmulatedFr5:
         return OK if state in (0, 1) else ARGUMENT_VALUE
 
     def SetForceSensorPayload(self, weight: float) -> int:  # noqa: N802
-        """Tool payload [kg]: recorded (the emulated sensor has no tool weight)."""
+        """Tool payload [kg]: recorded, not applied.
+
+        How the controller takes it off its reading is not published; the stack's own
+        compensation is the path emulated here.
+        """
         if not math.isfinite(weight) or weight < 0.0:
             return ARGUMENT_VALUE
         self.payload = [float(weight), *self.payload[1:]]

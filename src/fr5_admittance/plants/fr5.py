@@ -20,9 +20,15 @@ Anything the controller refuses, or a call it does not answer within ``fr5.timeo
 controller's reading in the tool frame, taken as the force on the tool (``fr5.force_sign``
 flips it); it has no ground truth.
 
-Payload: ``fr5.payload_mass`` / ``fr5.payload_cog`` hand a tool payload to the controller's
-own compensation; with both left at their defaults the controller keeps its own setting.
-A payload identified by the stack's calibration goes in through these two settings.
+Payload: the sensor reads the tool's weight. ``FT_SetZero(1)`` at the start pose takes it off
+at that orientation; the stack's own compensation with a stored payload
+(``payload.compensation = "stored"``, ``payload.mass``, ``payload.com``) takes it off at every
+orientation, its offsets set to that zero by the real-time runner. The stack does not
+identify a payload on the real arm (that would move it through seven wrist poses before the
+run): store one found on the controller (its load identification) or on a simulated plant.
+``fr5.payload_mass`` / ``fr5.payload_cog`` instead hand a payload to the controller's own
+compensation; the two are not combined. With both left at their defaults the controller keeps
+its own setting.
 """
 
 from __future__ import annotations
@@ -135,6 +141,7 @@ class Fr5Plant:
         wall_clock: True: stepped against the wall clock, once per period.
         stop_answers: the answers to ``ServoMoveEnd`` and ``StopMotion`` at close (an error
             code, or the failure in words).
+        metadata: what a run's summary records of this plant (``plant_info``).
     """
 
     wall_clock = True
@@ -167,6 +174,14 @@ class Fr5Plant:
         self._client: Fr5Client | None = None
         self._run = False  # a run was begun on this connection: close() must stop it
         self._k = 0
+        self.metadata: dict[str, Any] = {
+            "plant": "fr5",
+            "url": f"http://{self.host}:{self.port}/RPC2",
+            "dt_s": self.dt,
+            "servoj_form": servoj_form,
+            "zero_sensor": self.zero_sensor,
+            "force_sign": self.force_sign,
+        }
 
     # --- looking ------------------------------------------------------------------------
 
@@ -518,8 +533,9 @@ FR5_SETTINGS: tuple[Setting, ...] = (
 def check_fr5_settings(settings: Mapping[str, Any]) -> list[str]:
     """Refuse settings a real FR5 cannot run with; return warnings.
 
-    A run on the FR5 needs the safety supervisor, a control period ``ServoJ`` takes, and an
-    FR5 model (``robot.name`` ``fr5`` or an FR5 URDF file).
+    A run on the FR5 needs the safety supervisor, a control period ``ServoJ`` takes, an FR5
+    model (``robot.name`` ``fr5`` or an FR5 URDF file), and at most one payload compensation,
+    not an identification (see the module doc).
 
     Raises:
         InvalidParameter: names the setting, its value and what is allowed.
@@ -539,6 +555,7 @@ def check_fr5_settings(settings: Mapping[str, Any]) -> list[str]:
         raise InvalidParameter(
             "robot.name", name, "'fr5' or an FR5 URDF file with plant.kind = 'fr5'"
         )
+    _check_payload(settings)
     warnings = []
     if settings["fr5.timeout"] >= 0.5:
         warnings.append(
@@ -546,6 +563,26 @@ def check_fr5_settings(settings: Mapping[str, Any]) -> list[str]:
             "that long before the run stops"
         )
     return warnings
+
+
+def _check_payload(settings: Mapping[str, Any]) -> None:
+    """Refuse an identification on the real arm, or two compensations (see the module doc)."""
+    mode = settings["payload.compensation"]
+    if mode == "identify":
+        raise InvalidParameter(
+            "payload.compensation",
+            mode,
+            "'stored' (payload.mass, payload.com), 'auto' or 'off' on the real arm "
+            "(plant.kind = 'fr5'): a robot run does not move the arm through the "
+            "identification's poses",
+        )
+    if mode == "stored" and (settings["fr5.payload_mass"] > 0.0 or settings["fr5.payload_cog"]):
+        raise InvalidParameter(
+            "fr5.payload_mass",
+            settings["fr5.payload_mass"],
+            "0 and fr5.payload_cog = [] with payload.compensation = 'stored' (the stack takes "
+            "the tool's weight off; the controller must not take it off again)",
+        )
 
 
 def _build(settings: Mapping[str, Any], robot, workpiece) -> Fr5Plant:
@@ -571,4 +608,6 @@ register_plant(
     FR5_SETTINGS,
     doc="the real FR5 through its controller's XML-RPC interface, paced in wall-clock time",
     check=check_fr5_settings,
+    reads_tool_weight=True,
+    identifies_payload=False,
 )

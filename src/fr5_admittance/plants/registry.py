@@ -33,6 +33,9 @@ class PlantEntry:
         reads_tool_weight: whether its F/T reading includes the tool's weight, as a real
             sensor's does (then ``payload.compensation = "auto"`` identifies the tool), or a
             function of the settings that says so.
+        identifies_payload: whether the stack may identify the tool on its sensor by moving
+            it through static poses before a run (``payload.compensation = "identify"``);
+            False for a real arm, whose tool's payload is stored instead.
     """
 
     name: str
@@ -41,6 +44,7 @@ class PlantEntry:
     doc: str = ""
     check: Callable[[Mapping[str, Any]], list[str]] | None = None
     reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True
+    identifies_payload: bool = True
 
     def weighs_tool(self, settings: Mapping[str, Any]) -> bool:
         """Whether this plant's reading includes the tool's weight under ``settings``."""
@@ -59,9 +63,12 @@ def register_plant(
     replace: bool = False,
     check: Callable[[Mapping[str, Any]], list[str]] | None = None,
     reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True,
+    identifies_payload: bool = True,
 ) -> PlantEntry:
     """Register a plant under ``name`` (see the module doc); return its entry."""
-    entry = PlantEntry(name, builder, tuple(settings), doc, check, reads_tool_weight)
+    entry = PlantEntry(
+        name, builder, tuple(settings), doc, check, reads_tool_weight, identifies_payload
+    )
     return PLANTS.register(name, entry, replace)
 
 

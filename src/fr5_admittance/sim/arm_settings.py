@@ -133,7 +133,8 @@ POLISH_SCHEMA = Schema(
             "",
             "take the tool's weight off the F/T readings: 'identify' it from static poses "
             "before the run, use the 'stored' payload.mass and payload.com, 'off', or 'auto' "
-            "(identify when the plant's reading includes the weight, else off)",
+            "(identify when the plant's reading includes the weight and the plant may be "
+            "moved to, else off; the real arm: use 'stored')",
             kind="str",
             choices=PAYLOAD_MODES,
         ),
@@ -481,14 +482,7 @@ NO_EFFECT: tuple[tuple[tuple[str, ...], Any, Any], ...] = (
     (
         ("payload.tilt", "payload.lift", "payload.hold"),
         lambda c: payload_mode(c) == "identify",
-        lambda c: (
-            f"payload.compensation is {c['payload.compensation']!r}"
-            + (
-                " and the plant's reading has no tool weight"
-                if c["payload.compensation"] == "auto"
-                else ""
-            )
-        ),
+        lambda c: _no_identification(c),
     ),
     (
         ("path.width", "path.stepover"),
@@ -563,9 +557,24 @@ def payload_mode(config: Any) -> str:
 
     ``"auto"`` identifies when the plant's reading includes the tool's weight (its registry
     entry says so: the MuJoCo plant's always does, the kinematic plant's with
-    ``sensor.tool_weight``), and is off otherwise.
+    ``sensor.tool_weight``) and the plant may be moved through the identification's poses
+    before the run; it is off otherwise (the real arm: its sensor is zeroed at the start
+    pose, which takes the weight off at that orientation; ``stored`` takes it off at every
+    orientation).
     """
     mode = config["payload.compensation"]
     if mode != "auto":
         return mode
-    return "identify" if PLANTS.get(config["plant.kind"]).weighs_tool(config) else "off"
+    entry = PLANTS.get(config["plant.kind"])
+    return "identify" if entry.weighs_tool(config) and entry.identifies_payload else "off"
+
+
+def _no_identification(config: Any) -> str:
+    """Why the identification's settings have no effect (``payload_mode`` is not identify)."""
+    mode = config["payload.compensation"]
+    if mode != "auto":
+        return f"payload.compensation is {mode!r}"
+    entry = PLANTS.get(config["plant.kind"])
+    if not entry.weighs_tool(config):
+        return "payload.compensation is 'auto' and the plant's reading has no tool weight"
+    return f"payload.compensation is 'auto' and plant.kind {entry.name!r} is not moved to identify"

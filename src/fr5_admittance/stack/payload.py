@@ -88,6 +88,22 @@ class Payload:
             cx * fy - cy * fx + tz,
         )
 
+    def zeroed(self, R_world_sensor: np.ndarray) -> Payload:
+        """The same tool on a sensor zeroed at rest at ``R_world_sensor`` (``FT_SetZero``).
+
+        A sensor zeroed at rest reads zero there: its offsets become minus the tool's weight
+        wrench at that orientation, whatever they were. The mass and centre of mass stay.
+        """
+        weight = Payload(self.mass, self.com).wrench(R_world_sensor)
+        return Payload(
+            self.mass,
+            self.com,
+            tuple(-v for v in weight[:3]),
+            tuple(-v for v in weight[3:]),
+            self.residual,
+            self.poses,
+        )
+
     def compensate(self, wrench: np.ndarray, R_world_sensor: np.ndarray) -> np.ndarray:
         """Return ``wrench`` (6,) less the tool's weight and the offsets at that orientation."""
         return np.asarray(wrench, dtype=float) - np.array(self.wrench(R_world_sensor))

@@ -192,6 +192,13 @@ class ControllerStack:
         weight = self.payload.wrench(data.oMf[self._sensor_id].rotation)
         return tip, weight[2] - wrench.item(2), wrench
 
+    def sensor_rotation(self, q: np.ndarray) -> np.ndarray:
+        """The F/T sensor's orientation in the world at joints ``q`` (3, 3)."""
+        model, data = self.robot.model, self._measured
+        pin.forwardKinematics(model, data, np.asarray(q, dtype=float))
+        pin.updateFramePlacement(model, data, self._sensor_id)
+        return data.oMf[self._sensor_id].rotation.copy()
+
     def supervise(
         self, k: int, wrench: np.ndarray, f_raw: float, tip: list[float]
     ) -> tuple[float, int]:
