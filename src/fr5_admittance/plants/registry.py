@@ -73,9 +73,13 @@ def register_plant(
 
 
 def plant_settings() -> list[Setting]:
-    """Return the settings of every registered plant (no repeats)."""
+    """Return the settings of every registered plant (no repeats), plants by name.
+
+    By name, not in registration order: that depends on which plant modules something
+    imported first, and the settings listing (and the README's block) must not.
+    """
     seen: dict[str, Setting] = {}
-    for entry in PLANTS:
+    for entry in sorted(PLANTS, key=lambda e: e.name):
         for setting in entry.settings:
             seen.setdefault(setting.key, setting)
     return list(seen.values())
