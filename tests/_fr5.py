@@ -64,18 +64,26 @@ class EmulateProcess:
     """``fr5-admittance emulate --port 0 --json`` of the short run (or the whole one), in its
     own process."""
 
-    def __init__(self, *args: str, sets=(), short: bool = True) -> None:
+    def __init__(self, *args: str, sets=(), short: bool = True, wait: bool = True) -> None:
         argv = [sys.executable, "-m", "fr5_admittance", "emulate", "--port", "0", "--json"]
         for value in (*(SHORT if short else ()), *sets):
             argv += ["--set", value]
         self.process = subprocess.Popen(
             [*argv, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
         )
+        self.listening: dict = {}
+        self.port = 0
+        if wait:
+            self.wait()
+
+    def wait(self) -> EmulateProcess:
+        """Wait until it listens (``wait=False``: the test does other work while it starts)."""
         line = self.process.stdout.readline()
         if not line:
             raise RuntimeError("emulate ended before listening: " + self.process.stderr.read())
         self.listening = json.loads(line)
         self.port = self.listening["port"]
+        return self
 
     def stop(self, ends_by_itself: bool = False) -> dict:
         """Stop it (SIGTERM, as Ctrl-C) if still running; return its final stats.

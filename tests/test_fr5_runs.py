@@ -74,10 +74,10 @@ def _check_stopped(stats: dict) -> None:
 @pytest.mark.parametrize("zero", [pytest.param(True, marks=pytest.mark.slow), False])
 def test_a_run_on_the_emulator_ends_as_the_offline_run(zero, tmp_path, capsys):
     sets = [*CALM, f"fr5.zero_sensor={'true' if zero else 'false'}"]
-    with EmulateProcess() as emulate:
-        code, summary, _ = polish(emulate.port, tmp_path, capsys, *sets)
+    with EmulateProcess(wait=False) as emulate:
+        offline = _offline()  # while the emulator starts
+        code, summary, _ = polish(emulate.wait().port, tmp_path, capsys, *sets)
         stats = emulate.stop()
-    offline = _offline()
     assert code == 0 and summary["status"] == offline["status"] == "completed"
     assert summary["plant"] == "fr5" and summary["ticks"] == offline["ticks"]
     if zero:  # the zero is one noisy reading (0.1 N noise): the peak moves a little
@@ -105,11 +105,11 @@ def test_the_mujoco_emulator_and_a_stored_tool_payload_end_as_offline(tmp_path, 
     mass, offset = config["robot.tool_mass"], config["robot.tool_offset"]
     com = [float(c) for c in PolishingTool(offset, mass).inertia().lever]
     stored = ['payload.compensation="stored"', f"payload.mass={mass}", f"payload.com={com}"]
-    with EmulateProcess("--plant", "mujoco") as emulate:
-        assert emulate.listening["plant"] == "mujoco"
+    with EmulateProcess("--plant", "mujoco", wait=False) as emulate:
+        offline = _offline('plant.kind="mujoco"')  # while the emulator starts
+        assert emulate.wait().listening["plant"] == "mujoco"
         code, summary, _ = polish(emulate.port, tmp_path, capsys, *CALM, *stored)
         stats = emulate.stop()
-    offline = _offline('plant.kind="mujoco"')
     assert offline["payload"]["source"] == "identified"
     assert code == 0 and summary["status"] == offline["status"] == "completed"
     assert summary["peak_N"] == pytest.approx(offline["peak_N"], rel=0.1)

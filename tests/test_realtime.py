@@ -218,12 +218,17 @@ def test_the_summary_reports_deadlines_only_for_paced_runs():
     short = {"path.kind": "line", "path.length": 0.04, "path.dwell": 0.5}
     offline = run_scenario("fr5-experiment", overrides={**short, "sim.steady_window": 0.3})
     assert offline["realtime"] is None
-    config, loop = _paced_run()
+    # a sensor that reads the tool's weight: the payload is identified first, unpaced
+    config, loop = _paced_run("sensor.tool_weight=true")
+    assert loop.calibration is not None
     loop.run()
     summary = summary_of(loop, "fr5-experiment", config, 1.0)
     assert set(SUMMARY_KEYS) <= set(summary)
+    assert summary["payload"]["source"] == "identified"
+    assert summary["payload"]["mass_kg"] == pytest.approx(config["robot.tool_mass"], rel=0.02)
     timing = summary["realtime"]
     assert {"period_s", "ticks", "missed", "late_p99_ms", "compute_p99_ms"} <= set(timing)
+    # the paced ticks are the run's own, not the identification's
     assert timing["period_s"] == DT and timing["ticks"] == loop.log.ticks - 1
     assert summary["status"] == "completed"
     assert 0.0 < timing["compute_p50_ms"] <= timing["compute_p99_ms"] <= timing["compute_max_ms"]
