@@ -1,8 +1,9 @@
 """``fr5-admittance emulate``: an FR5 controller on this machine, for the driver to talk to.
 
 Serves the FR5 controller's XML-RPC interface (``http://HOST:PORT/RPC2``) over a simulated
-plant of a scenario (``--scenario``, ``--set``, ``--plant``): the arm stands at the run's start
-pose, each ``ServoJ`` steps it one period, and the joints and F/T reading it answers are the
+plant of a scenario (``--scenario``, ``--set``, ``--plant``: ``kinematic``, or ``mujoco``, whose
+sensor reads the tool's weight as a real one does): the arm stands at the run's start pose,
+each ``ServoJ`` steps it one period, and the joints and F/T reading it answers are the
 plant's. Run ``polish --robot fr5://HOST:PORT`` with the same scenario and settings against it.
 
 Latency, jitter and lost calls are injected with ``--latency-ms``, ``--jitter-ms`` and
