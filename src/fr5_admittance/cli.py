@@ -26,6 +26,7 @@ COMMANDS = (
     "paper",
     "experiment",
     "polish",
+    "emulate",
     "table",
     "replay",
     "faults",

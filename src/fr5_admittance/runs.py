@@ -20,8 +20,11 @@ from .status import describe
 __all__ = ["SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
 #: Every key of a run's summary (``polish --json``), in order; a key a run did not get to is
 #: null. ``*_true_N``: the force metrics of the plant's true contact force along the tool
-#: (null for a plant without truth); ``payload``: the tool on the sensor the stack took off
-#: the readings (null if none); ``plant_info``: what the plant says of itself.
+#: (null for a plant without truth, such as the real arm); ``payload``: the tool on the sensor
+#: the stack took off the readings (null if none); ``plant_info``: what the plant says of
+#: itself; ``realtime``: the deadline statistics of a run paced in wall-clock time
+#: (:meth:`~fr5_admittance.realtime.TickTiming.summary`, with ``stops``: a robot's answers to
+#: the stop commands that ended its run), null for a simulated run.
 SUMMARY_KEYS = (
     "scenario",
     "robot",
@@ -56,6 +59,7 @@ SUMMARY_KEYS = (
     "ticks_per_s",
     "payload",
     "plant_info",
+    "realtime",
 )
 
 
@@ -125,6 +129,10 @@ def summary_of(loop: Any, name: str, config: Config, elapsed: float) -> dict[str
         source = "identified" if loop.calibration is not None else "stored"
         summary["payload"] = {"source": source, **payload.as_dict()}
     summary["plant_info"] = dict(getattr(loop.plant, "metadata", None) or {})
+    timing = getattr(loop, "timing", None)  # a run paced in wall-clock time
+    if timing is not None:
+        summary["realtime"] = timing.summary()
+        summary["realtime"]["stops"] = meta.get("robot_stop")
     return summary
 
 

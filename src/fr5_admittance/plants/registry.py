@@ -1,8 +1,9 @@
 """The plants by name: ``plant.kind`` (and ``--plant``) picks one here.
 
 Each plant registers a name, a builder ``builder(settings, robot, workpiece) -> Plant`` (the
-run's settings, the arm's kinematic model, the nominal and actual part) and the settings it
-reads. Adding a plant is one new module in this package.
+run's settings, the arm's kinematic model, the nominal and actual part), the settings it
+reads and, if it needs one, a check of the settings together (run before anything is built).
+Adding a plant is one new module in this package.
 """
 
 from __future__ import annotations
@@ -27,16 +28,23 @@ class PlantEntry:
         builder: ``builder(settings, robot, workpiece) -> Plant``.
         settings: the settings it reads (beyond the shared contact, sensor and servo ones).
         doc: one line saying what it is.
+        check: ``check(settings) -> warnings``, raising ``InvalidParameter`` for settings the
+            plant cannot run with (``None``: no check).
         reads_tool_weight: whether its F/T reading includes the tool's weight, as a real
             sensor's does (then ``payload.compensation = "auto"`` identifies the tool), or a
             function of the settings that says so.
+        identifies_payload: whether the stack may identify the tool on its sensor by moving
+            it through static poses before a run (``payload.compensation = "identify"``);
+            False for a real arm, whose tool's payload is stored instead.
     """
 
     name: str
     builder: Callable[[Mapping[str, Any], Any, Any], Plant]
     settings: tuple[Setting, ...] = ()
     doc: str = ""
+    check: Callable[[Mapping[str, Any]], list[str]] | None = None
     reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True
+    identifies_payload: bool = True
 
     def weighs_tool(self, settings: Mapping[str, Any]) -> bool:
         """Whether this plant's reading includes the tool's weight under ``settings``."""
@@ -53,10 +61,14 @@ def register_plant(
     settings: Iterable[Setting] = (),
     doc: str = "",
     replace: bool = False,
+    check: Callable[[Mapping[str, Any]], list[str]] | None = None,
     reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True,
+    identifies_payload: bool = True,
 ) -> PlantEntry:
     """Register a plant under ``name`` (see the module doc); return its entry."""
-    entry = PlantEntry(name, builder, tuple(settings), doc, reads_tool_weight)
+    entry = PlantEntry(
+        name, builder, tuple(settings), doc, check, reads_tool_weight, identifies_payload
+    )
     return PLANTS.register(name, entry, replace)
 
 
