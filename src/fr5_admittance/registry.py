@@ -73,13 +73,8 @@ class Registry(Generic[T]):
         load_plugins()
 
     def register(self, name: str, entry: T, replace: bool = False) -> T:
-        """Add ``entry`` under ``name``; a second entry of a name needs ``replace``.
-
-        The built-in entries are discovered first, so the order of the entries (and of their
-        settings) does not depend on which module happened to be imported first.
-        """
+        """Add ``entry`` under ``name``; a second entry of a name needs ``replace``."""
         global _version
-        self._discover()
         if not isinstance(name, str) or not name or "+" in name or name != name.strip():
             raise ConfigError(
                 f"{self.what} name {name!r} is not allowed: expected a non-empty name "
@@ -119,9 +114,14 @@ class Registry(Generic[T]):
         return entry
 
     def settings(self) -> list:
-        """Return the ``settings`` of every entry, each key once (the first entry's wins)."""
+        """Return the ``settings`` of every entry, each key once, entries by name.
+
+        By name, not in registration order: that depends on which module something imported
+        first, and the settings listing (and the README's block) must not.
+        """
+        self._discover()
         seen: dict[str, Any] = {}
-        for entry in self:
+        for _, entry in sorted(self._entries.items()):
             for setting in getattr(entry, "settings", ()):
                 seen.setdefault(setting.key, setting)
         return list(seen.values())
