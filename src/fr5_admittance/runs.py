@@ -19,7 +19,8 @@ from .status import describe
 
 __all__ = ["SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
 #: Every key of a run's summary (``polish --json``), in order; a key a run did not get to is
-#: null.
+#: null. The ``*_true_*`` keys are of the plant's true contact force along the tool axis (null
+#: for a plant without truth); the others of the force the controller was given.
 SUMMARY_KEYS = (
     "scenario",
     "robot",
@@ -41,6 +42,11 @@ SUMMARY_KEYS = (
     "rms_N",
     "settling_time_s",
     "rise_time_s",
+    "peak_true_N",
+    "overshoot_true_N",
+    "steady_state_band_true_N",
+    "rms_true_N",
+    "rise_time_true_s",
     "path_error_rms_mm",
     "path_error_max_mm",
     "min_joint_margin_rad",

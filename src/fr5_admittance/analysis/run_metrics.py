@@ -10,6 +10,11 @@ reach, a force it never settled at, a phase it never polished in.
 Force metrics use the pressing phases (first touch to the end of the last pass); the steady
 window is the last ``steady_window`` seconds of the *planned* pressing phases, so a run that
 stopped early has no steady band rather than a band over whatever it ran last.
+
+Beside the metrics of the force the controller used (the sensor's, noisy and filtered), the
+same ones of the TRUE contact force along the tool axis (the plant's truth, ``force_tool``:
+what the loop controls, without the sensor's noise, delay and filter) are kept: ``*_true_*``.
+A plant without truth (a real robot) logs NaN there, and those metrics are ``None``.
 """
 
 from __future__ import annotations
@@ -87,6 +92,7 @@ class RunMetrics:
         self._margin = math.inf
         self._speed = -math.inf
         self._ik_counts = np.zeros(IK_TIME_BINS.size + 1, dtype=np.int64)
+        self._true = _ForceTrack(self.force, self._window_start)
 
     def add(self, block: Mapping[str, np.ndarray]) -> None:
         """Take the next ticks of the run (one row a tick).
@@ -109,6 +115,11 @@ class RunMetrics:
             raw = raw[np.isfinite(raw)]
             if raw.size:  # the sensor's own largest reading, also where the loop held it
                 self._peak = max(self._peak, float(np.max(raw)))
+            if "force_tool" in block:
+                true = block["force_tool"][pressing]
+                finite = np.isfinite(true)
+                if finite.any():
+                    self._true.add(t[pressing][finite], true[finite])
         polish = phase == self._polish
         if polish.any():
             offset = block["p_tip"][polish] - block["p_tip_planned"][polish]
@@ -188,6 +199,7 @@ class RunMetrics:
             "rms_N": math.sqrt(self._window_sq / self._window_ticks) if finished else None,
             "settling_time_s": settling,
             "rise_time_s": rise,
+            **self._true.summary(finished),
             "path_error_rms_mm": (
                 1e3 * math.sqrt(self._path_sq / self._polish_ticks) if polished else None
             ),
@@ -206,3 +218,46 @@ class RunMetrics:
         bin_index = int(min(max(rank, 1), IK_TIME_BINS.size - 1))
         # the geometric middle of the bin (below the first edge: the first edge)
         return float(math.sqrt(IK_TIME_BINS[bin_index - 1] * IK_TIME_BINS[bin_index]))
+
+
+class _ForceTrack:
+    """Peak, rise and the steady window of one force signal (the true contact force)."""
+
+    def __init__(self, force: float, window_start: float) -> None:
+        self.force, self.window_start = force, window_start
+        self.peak = -math.inf
+        self.rise_low: float | None = None
+        self.rise_high: float | None = None
+        self.window_ticks = 0
+        self.window_max = 0.0
+        self.window_sq = 0.0
+
+    def add(self, t: np.ndarray, f: np.ndarray) -> None:
+        self.peak = max(self.peak, float(np.max(f)))
+        if self.rise_low is None:
+            low = np.flatnonzero(f >= RISE_LOW * self.force)
+            if low.size:
+                self.rise_low = float(t[low[0]])
+        if self.rise_high is None:
+            high = np.flatnonzero(f >= RISE_HIGH * self.force)
+            if high.size:
+                self.rise_high = float(t[high[0]])
+        window = (f - self.force)[t >= self.window_start]
+        if window.size:
+            self.window_ticks += window.size
+            self.window_max = max(self.window_max, float(np.max(np.abs(window))))
+            self.window_sq += float(np.sum(window**2))
+
+    def summary(self, finished: bool) -> dict[str, float | None]:
+        seen = self.peak > -math.inf
+        steady = finished and self.window_ticks >= 2
+        rise = None
+        if self.rise_low is not None and self.rise_high is not None:
+            rise = self.rise_high - self.rise_low
+        return {
+            "peak_true_N": self.peak if seen else None,
+            "overshoot_true_N": max(0.0, self.peak - self.force) if seen else None,
+            "steady_state_band_true_N": self.window_max if steady else None,
+            "rms_true_N": math.sqrt(self.window_sq / self.window_ticks) if steady else None,
+            "rise_time_true_s": rise,
+        }

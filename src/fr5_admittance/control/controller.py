@@ -5,13 +5,22 @@ Sign conventions (all controllers):
 - forces are magnitudes, positive when the tool presses on the part [N];
 - the returned correction ``e`` is along the surface's OUTWARD normal [m]: positive moves the
   tool away from the part, so too much force makes ``e`` grow.
+
+A controller that uses the online contact estimate (stiffness, surface position and rate,
+where the tick is on the strip of passes) also has ``observe(estimate)``
+(:class:`EstimatingController`): the loop hands it the tick's
+:class:`~fr5_admittance.estimation.ContactEstimate` before ``step``. One without it never
+sees an estimate, and runs exactly as before.
 """
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
-__all__ = ["ForceController"]
+if TYPE_CHECKING:
+    from ..estimation import ContactEstimate
+
+__all__ = ["EstimatingController", "ForceController", "uses_estimate"]
 
 
 @runtime_checkable
@@ -47,3 +56,16 @@ class ForceController(Protocol):
         A setpoint shaper restarts from the force felt, so the contact builds up along a ramp
         instead of a step; a plain controller has nothing to restart.
         """
+
+
+@runtime_checkable
+class EstimatingController(ForceController, Protocol):
+    """A force controller that also reads the online contact estimate each tick."""
+
+    def observe(self, estimate: ContactEstimate) -> None:
+        """Take this tick's contact estimate (called before :meth:`step`)."""
+
+
+def uses_estimate(controller: object) -> bool:
+    """True if ``controller`` has an ``observe(estimate)`` hook (see the module doc)."""
+    return callable(getattr(controller, "observe", None))

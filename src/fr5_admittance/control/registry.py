@@ -4,7 +4,10 @@ Each controller registers a name, a factory ``factory(settings, dt) -> ForceCont
 (``settings`` maps dotted setting names to values, e.g. ``settings["controller.b"]``), the
 settings it reads (they join every scenario's schema), and, where a theory exists, a
 stability check run before any simulation. Any registered controller can be preceded by the
-tracking differentiator: ``"TD+" + name`` shapes its setpoint (settings ``td.*``).
+tracking differentiator: ``"TD+" + name`` shapes its setpoint (settings ``td.*``), and
+followed by registered wrappers: ``name + "+ILC"`` learns across raster passes (a wrapper
+adds to the inner controller's behaviour; the kind ``"TD+IAC+ILC"`` is IAC, wrapped by ILC,
+with the TD in front).
 
 Registering from outside the package::
 
@@ -32,8 +35,12 @@ __all__ = [
     "check_controller",
     "controller_kinds",
     "controller_settings",
+    "kind_settings",
+    "parse_kind",
     "register_controller",
     "register_shaper",
+    "register_wrapper",
+    "wrapper_names",
 ]
 
 #: The prefix that puts the tracking differentiator in front of a controller.
@@ -70,6 +77,8 @@ CONTROLLERS: Registry[ControllerEntry] = Registry(
 )
 #: The setpoint shaper: ``(wrap(settings, dt, controller) -> ForceController, settings)``.
 _SHAPER: dict[str, Any] = {}
+#: The wrappers a kind may end with: name -> ``(wrap(settings, dt, controller), settings, doc)``.
+_WRAPPERS: dict[str, tuple[Callable[..., ForceController], tuple[Setting, ...], str]] = {}
 
 
 def register_controller(
@@ -92,19 +101,61 @@ def register_shaper(wrap: Callable[..., ForceController], settings: Iterable[Set
     _SHAPER.update(wrap=wrap, settings=tuple(settings))
 
 
+def register_wrapper(
+    name: str,
+    wrap: Callable[..., ForceController],
+    settings: Iterable[Setting] = (),
+    doc: str = "",
+    replace: bool = False,
+) -> None:
+    """Register a wrapper ``wrap(settings, dt, controller) -> ForceController`` as ``+name``."""
+    if not isinstance(name, str) or not name or "+" in name or name == TD_PREFIX[:-1]:
+        raise ConfigError(f"wrapper name {name!r} is not allowed: expected a name without '+'")
+    if name in _WRAPPERS and not replace:
+        raise ConfigError(f"a wrapper named {name!r} is registered already (pass replace=True)")
+    _WRAPPERS[name] = (wrap, tuple(settings), doc)
+
+
+def wrapper_names() -> tuple[str, ...]:
+    """Return the registered wrappers' names (each may end a kind: ``"IAC+ILC"``)."""
+    CONTROLLERS.names()  # the built-in wrappers register as their modules are imported
+    return tuple(_WRAPPERS)
+
+
 def controller_kinds() -> tuple[str, ...]:
-    """Return every selectable kind: each registered name, then each with ``TD+`` before it."""
+    """Return every selectable kind: each registered name, then each with ``TD+`` before it.
+
+    (Any of them may also end with registered wrappers, ``+ILC``: see :func:`parse_kind`.)
+    """
     names = CONTROLLERS.names()
     return names + tuple(TD_PREFIX + n for n in names)
 
 
-def _entry(kind: str) -> tuple[ControllerEntry, bool]:
+def parse_kind(kind: str) -> tuple[bool, str, tuple[str, ...]]:
+    """Split ``[TD+]NAME[+WRAPPER ...]`` into (shaped, name, wrappers); refuse unknown parts.
+
+    Raises:
+        ConfigError: the name is not a registered controller, or a wrapper is unknown.
+    """
+    if not isinstance(kind, str):
+        raise ConfigError(f"controller.kind = {kind!r} is not allowed: expected a string")
     shaped = kind.startswith(TD_PREFIX)
-    name = kind.removeprefix(TD_PREFIX) if shaped else kind
+    name, *wrappers = (kind.removeprefix(TD_PREFIX) if shaped else kind).split("+")
+    known = wrapper_names()
     if name not in CONTROLLERS:
         kinds = controller_kinds()
         CONTROLLERS.get(name if name in kinds else kind)  # raises, listing the names
-        raise ConfigError(f"controller.kind = {kind!r} is not allowed")  # pragma: no cover
+    for wrapper in wrappers:
+        if wrapper not in known:
+            raise ConfigError(
+                f"controller.kind = {kind!r} is not allowed: {wrapper!r} is not a registered "
+                "wrapper (expected one of " + ", ".join(repr(w) for w in known) + ")"
+            )
+    return shaped, name, tuple(wrappers)
+
+
+def _entry(kind: str) -> tuple[ControllerEntry, bool]:
+    shaped, name, _ = parse_kind(kind)
     return CONTROLLERS.get(name), shaped
 
 
@@ -116,9 +167,12 @@ def build_controller(kind: str, settings: Mapping[str, Any], dt: float) -> Force
             (``controller.sigma``, ``td.r0``, ``sim.dt``) even where its constructor names
             its own argument.
     """
-    entry, shaped = _entry(kind)
+    shaped, name, wrappers = parse_kind(kind)
+    entry = CONTROLLERS.get(name)
     try:
         controller = entry.factory(settings, dt)
+        for wrapper in wrappers:
+            controller = _WRAPPERS[wrapper][0](settings, dt, controller)
         if shaped:
             controller = _SHAPER["wrap"](settings, dt, controller)
     except InvalidParameter as error:
@@ -141,7 +195,8 @@ def check_controller(
     """Run ``kind``'s stability check, if it has one; return whether one ran.
 
     The TD does not change a loop's stability (it shapes the setpoint only), so ``TD+X`` is
-    checked as ``X``.
+    checked as ``X``; a wrapper's own settings are checked by their ranges, and ``X+ILC`` is
+    checked as ``X`` (each pass runs on ``X``'s loop).
 
     Args:
         kind: the controller kind.
@@ -169,4 +224,18 @@ def controller_settings() -> list[Setting]:
             seen.setdefault(setting.key, setting)
     for setting in _SHAPER.get("settings", ()):
         seen.setdefault(setting.key, setting)
+    for _, settings, _ in _WRAPPERS.values():
+        for setting in settings:
+            seen.setdefault(setting.key, setting)
     return list(seen.values())
+
+
+def kind_settings(kind: str) -> tuple[Setting, ...]:
+    """Return the settings a kind reads: its controller's, its wrappers', the TD's if shaped."""
+    shaped, name, wrappers = parse_kind(kind)
+    keys = list(CONTROLLERS.get(name).settings)
+    for wrapper in wrappers:
+        keys.extend(_WRAPPERS[wrapper][1])
+    if shaped:
+        keys.extend(_SHAPER.get("settings", ()))
+    return tuple(keys)

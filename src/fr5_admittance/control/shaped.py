@@ -5,7 +5,7 @@ from __future__ import annotations
 from ..config import setting
 from ..errors import InvalidParameter
 from ..settings import non_negative_check, positive_check
-from .controller import ForceController
+from .controller import ForceController, uses_estimate
 from .registry import register_shaper
 from .td import R0_UNITS, TrackingDifferentiator
 
@@ -20,7 +20,8 @@ class SetpointShapedController:
 
     Args:
         shaper: the tracking differentiator; its period must equal the controller's.
-        controller: any :class:`ForceController` (AC, AAC, ...).
+        controller: any :class:`ForceController` (AC, AAC, ...); if it reads the contact
+            estimate (``observe``), so does the shaped controller (the estimate goes to it).
 
     Attributes:
         name: ``"TD+"`` followed by the inner controller's name.
@@ -37,6 +38,8 @@ class SetpointShapedController:
         self.controller = controller
         self.name = "TD+" + controller.name
         self._initial = shaper.value
+        if uses_estimate(controller):  # the inner controller reads the contact estimate
+            self.observe = controller.observe
 
     @property
     def dt(self) -> float:

@@ -95,7 +95,14 @@ class KinematicPlant:
         reading = self.sensor.measure(wrench, self._R_sensor)
         (_, _, zx), (_, _, zy), (_, _, zz) = self._R_tool.tolist()
         along_tool = -(wrench[0] * zx + wrench[1] * zy + wrench[2] * zz)
-        self.truth = Truth(state.force_world, state.normal_force, along_tool, state.stiffness, tip)
+        self.truth = Truth(
+            state.force_world,
+            state.normal_force,
+            along_tool,
+            state.stiffness,
+            tip,
+            state.normal_world,
+        )
         return Observation(t, self._q, reading)
 
     def close(self) -> None:

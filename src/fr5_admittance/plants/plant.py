@@ -43,6 +43,8 @@ class Truth(NamedTuple):
         force_tool: the contact force along the tool's z axis, pressing positive [N].
         stiffness: contact stiffness at the contact [N/m] (0 out of contact).
         p_tip: the real tool-tip position (3,), world frame [m].
+        normal: the real surface's outward normal (3,) nearest the tip, world frame (NaN
+            for a plant that does not know it).
     """
 
     force_world: tuple[float, float, float]
@@ -50,6 +52,7 @@ class Truth(NamedTuple):
     force_tool: float
     stiffness: float
     p_tip: tuple[float, float, float]
+    normal: tuple[float, float, float] = (float("nan"),) * 3
 
 
 #: Log channels of :class:`Truth`: name -> (shape per tick, unit), in its field order.
@@ -59,6 +62,7 @@ TRUTH_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
     "force_tool": ((), "N"),
     "stiffness": ((), "N/m"),
     "p_tip_true": ((3,), "m"),
+    "normal_true": ((3,), ""),
 }
 #: The truth of a plant that has none (a real robot): NaN in every channel.
 NO_TRUTH = Truth((float("nan"),) * 3, float("nan"), float("nan"), float("nan"), (float("nan"),) * 3)

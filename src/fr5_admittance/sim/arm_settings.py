@@ -13,8 +13,14 @@ from dataclasses import fields
 from typing import Any
 
 from ..config import Schema, allows, setting
-from ..control.registry import CONTROLLERS, TD_PREFIX, controller_kinds, controller_settings
-from ..errors import InvalidParameter
+from ..control.registry import (
+    controller_kinds,
+    controller_settings,
+    kind_settings,
+    parse_kind,
+)
+from ..errors import ConfigError, InvalidParameter
+from ..estimation import ESTIMATION_SETTINGS
 from ..plants.registry import PLANTS, plant_settings
 from ..settings import (
     CONTACT,
@@ -30,6 +36,7 @@ from ..settings import (
     range_check,
 )
 from ..stack import supervisor as _safety
+from ..stack.tilt import DEFAULT_MAX_ANGLE, DEFAULT_MAX_RATE
 from ..world.registry import SURFACES, surface_settings
 
 __all__ = [
@@ -69,7 +76,22 @@ def _registered(names, what: str):
     return check
 
 
-_controller_kind = _registered(controller_kinds, "controller")
+_registered_kind = _registered(controller_kinds, "controller")
+
+
+@allows(
+    "a registered controller, TD+ in front of one, registered wrappers after (listed by --help)"
+)
+def _controller_kind(key: str, value: Any, unit: str) -> Any:
+    if "+" in str(value).removeprefix("TD+"):
+        try:
+            parse_kind(value)
+        except ConfigError as error:
+            raise InvalidParameter(key, value, str(error).split("expected ", 1)[-1]) from None
+        return value
+    return _registered_kind(key, value, unit)
+
+
 _surface_kind = _registered(SURFACES.names, "surface")
 _plant_kind = _registered(PLANTS.names, "plant")
 
@@ -254,6 +276,29 @@ POLISH_SCHEMA = Schema(
             "weight of the posture task (keeps the elbow near home)",
             range_check(0.0, 1e6),
         ),
+        # --- online estimation and orientation compliance (the stack) ---------------------
+        *ESTIMATION_SETTINGS,
+        _s(
+            "orientation.enabled",
+            False,
+            "",
+            "orientation compliance: the tool axis follows the estimated surface normal",
+            kind="bool",
+        ),
+        _s(
+            "orientation.max_angle",
+            DEFAULT_MAX_ANGLE,
+            "rad",
+            "orientation compliance: largest tilt from the planned orientation",
+            range_check(0.0, math.pi / 2.0, low_open=True),
+        ),
+        _s(
+            "orientation.max_rate",
+            DEFAULT_MAX_RATE,
+            "rad/s",
+            "orientation compliance: largest tilt rate",
+            range_check(0.0, 10.0, low_open=True),
+        ),
         # --- safety supervisor (stack/supervisor.py) -------------------------------------------
         _s("safety.enabled", True, "", "run the safety supervisor", kind="bool"),
         _s(
@@ -370,13 +415,8 @@ def safety_settings(config: Any) -> _safety.SafetySettings:
 
 
 def _uses(c: Any, key: str) -> bool:
-    """True if the chosen controller (and its TD, for ``TD+``) reads ``key``."""
-    kind = c["controller.kind"]
-    shaped = kind.startswith(TD_PREFIX)
-    entry = CONTROLLERS.get(kind.removeprefix(TD_PREFIX))
-    if key.startswith("td."):
-        return shaped
-    return any(s.key == key for s in entry.settings)
+    """True if the chosen controller (its wrappers, and its TD for ``TD+``) reads ``key``."""
+    return any(s.key == key for s in kind_settings(c["controller.kind"]))
 
 
 #: Settings that do nothing under some other settings: ``(keys, applies(config), why(config))``.
@@ -390,6 +430,11 @@ NO_EFFECT: tuple[tuple[tuple[str, ...], Any, Any], ...] = (
         lambda c: f"controller.ki = {c['controller.ki']:g} 1/s is set and takes its place",
     ),
     (("servo.tau",), lambda c: c["servo.kind"] == "lag", lambda c: "servo.kind is 'ideal'"),
+    (
+        ("orientation.max_angle", "orientation.max_rate"),
+        lambda c: c["orientation.enabled"],
+        lambda c: "orientation.enabled is false",
+    ),
     (
         ("path.width", "path.stepover"),
         lambda c: c["path.kind"] == "raster",

@@ -18,6 +18,7 @@ import pinocchio as pin
 from ..analysis.run_metrics import FORCE_METRIC_PHASES, RunMetrics
 from ..config import Config
 from ..errors import Fr5AdmittanceError, InvalidParameter
+from ..estimation import estimator_from
 from ..ik import (
     CartesianSpeedLimit,
     ConfigurationLimit,
@@ -34,6 +35,7 @@ from ..robot import RobotModel, load_robot
 from ..runner import Runner
 from ..stack.stack import ControllerStack
 from ..stack.supervisor import Supervisor
+from ..stack.tilt import ToolTilt
 from .arm_settings import safety_settings
 from .setup import (
     check_scenario_stability,
@@ -235,6 +237,9 @@ def build(
         if config["safety.tool_speed"] > 0.0:
             limits.append(CartesianSpeedLimit(robot, "tool_tip", config["safety.tool_speed"]))
     ik = DiffIK(robot, tasks, limits, dt, solver=config["ik.solver"], fallback=_fallback(config))
+    tilt = None
+    if config["orientation.enabled"]:
+        tilt = ToolTilt(dt, config["orientation.max_angle"], config["orientation.max_rate"])
     stack = ControllerStack(
         robot,
         path,
@@ -245,6 +250,8 @@ def build(
         q0,
         dt,
         supervisor,
+        estimator=estimator_from(config, dt),
+        tilt=tilt,
     )
     plant = PLANTS.get(config["plant.kind"]).builder(config, robot, workpiece)
     runner = Runner(stack, plant, config["sim.steady_window"], workpiece)

@@ -198,6 +198,18 @@ def validate(
         raise InvalidParameter("ik.solver", "auto", "an installed QP backend name")
     if config["servo.kind"] == "lag" and config["servo.tau"] <= 0.0:
         raise InvalidParameter("servo.tau", config["servo.tau"], "> 0 [s] for a lag servo")
+    low, high = config["estimation.stiffness_min"], config["estimation.stiffness_max"]
+    if high <= low:
+        raise InvalidParameter(
+            "estimation.stiffness_max", high, f"> estimation.stiffness_min = {low:g} [N/m]"
+        )
+    first = config["estimation.stiffness_initial"]
+    if not low <= first <= high:
+        raise InvalidParameter(
+            "estimation.stiffness_initial",
+            first,
+            f"in [estimation.stiffness_min, estimation.stiffness_max] = [{low:g}, {high:g}] [N/m]",
+        )
     if config["path.kind"] == "raster" and config["path.stepover"] > config["path.width"]:
         raise InvalidParameter(
             "path.stepover",

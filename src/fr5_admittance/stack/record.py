@@ -39,6 +39,12 @@ STACK_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {
     "v_cmd": ((6,), "rad/s"),
     "ik_us": ((), "us"),
     "safety": ((), ""),
+    "position_normal": ((), "m"),
+    "stiffness_est": ((), "N/m"),
+    "surface_est": ((), "m"),
+    "surface_rate_est": ((), "m/s"),
+    "normal_est": ((3,), ""),
+    "tool_axis": ((3,), ""),
 }
 #: Channels sized by the robot's joints.
 JOINT_CHANNELS = ("q", "q_cmd", "v_cmd")
@@ -56,7 +62,12 @@ class StackRecord(NamedTuple):
     ``p_tip`` is the tool tip of the measured joints (the stack's own kinematics), ``q`` the
     measured joints, ``q_cmd`` / ``v_cmd`` the command sent, ``force_raw`` the sensor's
     pressing force and ``force_measured`` the one the controller used (the last good one
-    while the supervisor holds a bad reading).
+    while the supervisor holds a bad reading). The estimate channels are the stack's online
+    estimate of the contact (:class:`~fr5_admittance.estimation.ContactEstimate`): the tool's
+    position along the planned outward normal (``position_normal``, from the planned point),
+    the contact stiffness, the real surface's position and rate along that normal, and the
+    surface normal from the F/T reading; ``tool_axis`` is the measured tool's outward axis
+    (minus its z), world axes.
     """
 
     t: float
@@ -75,6 +86,12 @@ class StackRecord(NamedTuple):
     v_cmd: object
     ik_us: float
     safety: int
+    position_normal: float
+    stiffness_est: float
+    surface_est: float
+    surface_rate_est: float
+    normal_est: object
+    tool_axis: object
 
 
 def stack_channels(nv: int) -> dict[str, tuple[tuple[int, ...], str]]:

@@ -2,20 +2,25 @@
 
 It never knows what it drives: it reads an :class:`~fr5_admittance.plants.plant.Observation`
 (time, measured joints, F/T wrench in the sensor frame) and returns the joints to command,
-whether a kinematic model, a physics engine or the real FR5 answers. A tick is six stages,
+whether a kinematic model, a physics engine or the real FR5 answers. A tick is these stages,
 in the order the data flows:
 
 1. :meth:`~ControllerStack.sense`: the tool tip of the measured joints (for the supervisor
    and the log) and the pressing force along the tool axis;
 2. :meth:`~ControllerStack.supervise`: the supervisor (a policy object) judges the reading
    (a bad one is replaced by the last good one), the force limit and the workspace box;
-3. :meth:`~ControllerStack.control_force`: the force controller's correction ``e`` along the
+3. :meth:`~ControllerStack.estimate`: the online estimate of the contact (stiffness, the
+   real surface's position and rate along the planned normal, the surface normal from the
+   F/T reading), logged every tick and handed to a controller that uses one (``observe``);
+4. :meth:`~ControllerStack.control_force`: the force controller's correction ``e`` along the
    planned surface's outward normal (the supervisor clamps it and, at touch-down, the
    controller restarts its setpoint shaping); while retracting after an abort, the lift;
-4. :meth:`~ControllerStack.target`: the commanded tool pose, the next path pose shifted by
+5. :meth:`~ControllerStack.orient` (orientation compliance, when switched on): the target's
+   orientation tilted toward the estimated normal, bounded in angle and rate;
+6. :meth:`~ControllerStack.target`: the commanded tool pose, the next path pose shifted by
    ``e`` along the outward normal;
-5. :meth:`~ControllerStack.solve`: QP differential IK from the commanded joints;
-6. :meth:`~ControllerStack.realise`: anti-windup, the correction the command really realises
+7. :meth:`~ControllerStack.solve`: QP differential IK from the commanded joints;
+8. :meth:`~ControllerStack.realise`: anti-windup, the correction the command really realises
    is read back from its kinematics and, when a limit or a clamp held the arm back, the
    controller is told; the IK's tracking is checked.
 
@@ -35,6 +40,7 @@ import pinocchio as pin
 
 from ..control.controller import ForceController
 from ..errors import NoSolutionFound
+from ..estimation import ContactEstimate, ContactEstimator, ContactRLS, NormalEstimator
 from ..ik import DiffIK, FrameTask
 from ..planning import Phase
 from ..planning.path import PolishingPath
@@ -48,6 +54,7 @@ from .record import (
 )
 from .supervisor import RETRACT_STATUSES, PassiveSupervisor, Supervisor
 from .targets import PathTargets
+from .tilt import ToolTilt
 
 __all__ = ["WINDUP_TOLERANCE", "ControllerStack"]
 
@@ -70,6 +77,8 @@ class ControllerStack:
         dt: control period [s].
         supervisor: the safety supervisor; ``None`` runs with a passive one.
         tool_frame: the frame of the tool tip.
+        estimator: the online contact estimator; ``None`` for one with default settings.
+        tilt: the orientation compliance; ``None`` follows the planned orientation.
     """
 
     def __init__(
@@ -84,6 +93,8 @@ class ControllerStack:
         dt: float,
         supervisor: Supervisor | None = None,
         tool_frame: str = "tool_tip",
+        estimator: ContactEstimator | None = None,
+        tilt: ToolTilt | None = None,
     ) -> None:
         self.robot, self.path, self.controller = robot, path, controller
         self.ik, self.frame_task, self.force = ik, frame_task, force
@@ -93,6 +104,11 @@ class ControllerStack:
         self.tool_frame = tool_frame
         self._tool_id = robot.frame_id(tool_frame)
         self._measured = robot.model.createData()  # kinematics of the measured joints
+        self.estimator = estimator or ContactEstimator(dt, ContactRLS(dt), NormalEstimator(dt))
+        self.tilt = tilt
+        observe = getattr(controller, "observe", None)
+        self._observe = observe if callable(observe) else None
+        self._inv_dt = 1.0 / dt
         self.reset()
 
     def reset(self) -> None:
@@ -113,6 +129,11 @@ class ControllerStack:
         self.targets = PathTargets(self.path, self.force)
         T = self.targets
         self.frame_task.set_target(pin.SE3(T.R_world_tool[0], np.array(T.p_world[0])))
+        self.estimator.reset(tuple(T.n_out[0]), 0.0)
+        if self.tilt is not None:
+            self.tilt.reset()
+        self._sensed = self.robot.data  # the kinematics sense() read the tool from
+        self._tip_prev: list[float] | None = None
         self.e_prev = 0.0
         self.retract: tuple | None = None  # (point, normal, orientation, correction) held
         self.lift = 0.0
@@ -130,7 +151,10 @@ class ControllerStack:
             self.targets.refill(k)
         tip, f_raw = self.sense(observation)
         f, flags = self.supervise(k, observation.wrench, f_raw, tip)
+        estimate, axis = self.estimate(k, observation.wrench, tip, f, flags)
         e, f_desired, phase, target, flags = self.control_force(k, f, flags)
+        if self.tilt is not None:
+            target = self.orient(target, estimate)
         command = self.target(e, target)
         result, ik_us = self.solve(k)
         e_realised = self.realise(k, e, target, command, result, flags)
@@ -152,6 +176,12 @@ class ControllerStack:
             v_cmd=self._v_zero if result is None else result.v,
             ik_us=ik_us,
             safety=flags,
+            position_normal=estimate.position,
+            stiffness_est=estimate.stiffness,
+            surface_est=estimate.surface,
+            surface_rate_est=estimate.surface_rate,
+            normal_est=estimate.normal,
+            tool_axis=axis,
         )
         self._decide(result, target)
         self.tick = k + 1
@@ -167,11 +197,13 @@ class ControllerStack:
         q = observation.q
         if q.tolist() == self._q_cmd_floats:
             tip = self._p_cmd.tolist()
+            self._sensed = self.robot.data
         else:
             model, data = self.robot.model, self._measured
             pin.forwardKinematics(model, data, q)
             pin.updateFramePlacement(model, data, self._tool_id)
             tip = data.oMf[self._tool_id].translation.tolist()
+            self._sensed = data
         return tip, -observation.wrench.item(2)
 
     def supervise(
@@ -193,6 +225,52 @@ class ControllerStack:
             if sup.status in RETRACT_STATUSES:
                 self._begin_retract(k, self.e_prev)
         return f, flags
+
+    def estimate(
+        self, k: int, wrench: np.ndarray, tip: list[float], f: float, flags: int
+    ) -> tuple[ContactEstimate, tuple[float, float, float]]:
+        """Update the contact estimate; return it and the measured tool's outward axis.
+
+        The estimator gets the tool tip's position along this tick's planned outward normal
+        (from its planned point), the pressing force the controller will use, the F/T force
+        in world axes (the measured tool's orientation: the sensor's axes are the tool's),
+        the tip's velocity and where the tick is on the strip of passes; a reading the
+        supervisor held is not learnt from. A controller with ``observe`` is handed the
+        estimate before it steps.
+        """
+        T, i = self.targets, k - self.targets.base
+        px, py, pz = T.p_world[i]
+        nx, ny, nz = T.n_out[i]
+        tx, ty, tz = tip
+        x = (tx - px) * nx + (ty - py) * ny + (tz - pz) * nz
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = self._sensed.oMf[
+            self._tool_id
+        ].rotation.tolist()
+        w0, w1, w2 = wrench.item(0), wrench.item(1), wrench.item(2)
+        force_world = (
+            r00 * w0 + r01 * w1 + r02 * w2,
+            r10 * w0 + r11 * w1 + r12 * w2,
+            r20 * w0 + r21 * w1 + r22 * w2,
+        )
+        ux, uy, uz = self._tip_prev or tip
+        s = self._inv_dt
+        velocity = ((tx - ux) * s, (ty - uy) * s, (tz - uz) * s)
+        self._tip_prev = tip
+        axis = (-r02, -r12, -r22)
+        estimate = self.estimator.update(
+            k * self.dt,
+            x,
+            f,
+            force_world,
+            velocity,
+            (nx, ny, nz),
+            axis,
+            not flags & SAFETY_HELD_READING,
+            (T.arc[i], T.pass_index[i], T.pass_direction[i]),
+        )
+        if self._observe is not None:
+            self._observe(estimate)
+        return estimate, axis
 
     def control_force(self, k: int, f: float, flags: int) -> tuple:
         """Return ``(e, f_desired, phase, target, flags)``: the correction [m] and its target.
@@ -220,6 +298,17 @@ class ControllerStack:
             flags |= SAFETY_CLAMPED
             e = e_safe
         return e, f_desired, T.phase[i], (T.p_world[j], T.n_out[j], T.R_world_tool[j]), flags
+
+    def orient(self, target: tuple, estimate: ContactEstimate) -> tuple:
+        """Orientation compliance: return the target with its orientation tilted.
+
+        The tilt moves toward the estimated normal (bounded in angle and rate, see
+        :class:`~.tilt.ToolTilt`); while retracting it is held.
+        """
+        point, normal, R = target
+        if self.retract is None:
+            self.tilt.update(tuple(normal), estimate.normal, estimate.in_contact)
+        return point, normal, self.tilt.apply(R)
 
     def target(self, e: float, target: tuple) -> tuple[float, float, float]:
         """Move the tool task's target: the point shifted by ``e`` along the normal; return it."""
