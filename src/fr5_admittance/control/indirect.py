@@ -24,8 +24,8 @@ force nears the set one.
 
 Stability (checked before a run, :func:`iac_stability`): the linear loop with the estimate
 held at a stiffness within :data:`ESTIMATE_RATIO` of the true one, the estimator's surface
-update as its steady-state gain ``1 - lambda`` (``estimation.forgetting``), closed through the
-scenario's servo and sensor chain (:mod:`.delay`), for every stiffness of the scenario. The
+update as its steady-state gain ``1 - lambda`` (``lambda = exp(-dt / estimation.memory)``),
+closed through the scenario's servo and sensor chain (:mod:`.delay`). The
 start-up from the estimator's first guess is the estimator's own transient, which has no
 linear theory; a stiff first guess makes the first contact press too little, not too much.
 """
@@ -238,7 +238,7 @@ def iac_stability(settings, dt, stiffness, changed=(), dt_key="sim.dt") -> None:
     """IAC's check (see the module doc); raise :class:`UnstableSettings` naming the gain."""
     g = settings["iac.integral_gain"]
     g_r = reference_gain(dt, settings["iac.time_constant"])
-    surface_gain = 1.0 - settings["estimation.forgetting"]
+    surface_gain = 1.0 - math.exp(-dt / settings["estimation.memory"])
     chain = chain_from(settings, dt)
     ratios = _ratios(stiffness)
     radii = [iac_loop_radius(g, g_r, surface_gain, r, chain) for r in ratios]

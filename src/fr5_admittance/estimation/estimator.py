@@ -31,7 +31,7 @@ from .normal import (
 from .rls import (
     DEFAULT_EXCITATION_FORCE,
     DEFAULT_FORCE_NOISE,
-    DEFAULT_FORGETTING,
+    DEFAULT_MEMORY,
     DEFAULT_STIFFNESS_INITIAL,
     DEFAULT_STIFFNESS_MAX,
     DEFAULT_STIFFNESS_MIN,
@@ -271,11 +271,11 @@ _s = setting
 #: The estimator's settings (the stack's ``estimation.*``).
 ESTIMATION_SETTINGS = (
     _s(
-        "estimation.forgetting",
-        DEFAULT_FORGETTING,
-        "",
-        "RLS forgetting factor per sample (memory 1/(1 - value) ticks)",
-        range_check(0.5, 1.0),
+        "estimation.memory",
+        DEFAULT_MEMORY,
+        "s",
+        "RLS memory: forgetting factor exp(-sim.dt / memory) per sample",
+        range_check(0.0, 100.0, low_open=True),
     ),
     _s(
         "estimation.stiffness_initial",
@@ -356,7 +356,7 @@ def estimator_from(settings: Mapping[str, Any], dt: float) -> ContactEstimator:
     contact = settings["estimation.contact_force"]
     rls = ContactRLS(
         dt,
-        settings["estimation.forgetting"],
+        settings["estimation.memory"],
         settings["estimation.stiffness_initial"],
         settings["estimation.stiffness_min"],
         settings["estimation.stiffness_max"],

@@ -17,14 +17,16 @@ Each tick, in order:
 
 1. time update: the surface moves, ``g += q dt``; the reference moves to the new position
    ``x``, ``g -= k (x - x_ref)``; the covariance follows the same linear map;
-2. forgetting, ``P /= lambda``: in full while the force varies enough over the memory to tell
+2. forgetting, ``P /= lambda`` with ``lambda = exp(-dt / memory)`` (a memory in seconds, so
+   the estimator behaves alike at 0.1 ms and at 8 ms): in full while the force varies enough
+   (its standard deviation over the memory) to tell
    the stiffness from the surface's position (the excitation guard), otherwise only in the
    surface's part (``g``, ``q``), so a steady contact does not wind the stiffness's
    covariance up and a noisy reading cannot pull the stiffness anywhere;
 3. the measurement ``F = c g`` (a Kalman / RLS update with the force noise variance);
-4. guards: the stiffness is clamped to a physical range and moves at most by a factor
-   :data:`STIFFNESS_STEP` a tick down (:data:`STIFFNESS_RISE` up); its covariance is bounded
-   by a fraction of its value, the surface's own rate's by its touch-down uncertainty.
+4. guards: the stiffness is clamped to a physical range; its covariance is bounded by a
+   fraction of its value (so one noisy tick cannot move it by more than about that), the
+   surface's own rate's by its touch-down uncertainty.
 
 Updates happen only in contact (the force above a threshold); out of contact the estimate
 holds, and the next contact starts the surface afresh at the tool (keeping the stiffness).
@@ -40,15 +42,16 @@ from ..errors import InvalidParameter
 
 __all__ = [
     "DEFAULT_EXCITATION_FORCE",
-    "DEFAULT_FORGETTING",
+    "DEFAULT_MEMORY",
     "DEFAULT_STIFFNESS_INITIAL",
     "DEFAULT_STIFFNESS_MAX",
     "DEFAULT_STIFFNESS_MIN",
     "ContactRLS",
 ]
 
-#: Forgetting factor per sample (the usual 0.95-0.995; a memory of 1/(1-lambda) = 100 ticks).
-DEFAULT_FORGETTING = 0.99
+#: Memory of the forgetting [s]: ``lambda = exp(-dt / memory)``, 0.96 a sample at the FR5's
+#: 8 ms, 0.995 at 1 ms (the usual 0.95-0.995).
+DEFAULT_MEMORY = 0.2
 #: First guess of the contact stiffness [N/m]: stiff (steel-backed pad) on purpose, so that a
 #: controller that trusts the estimate presses too little, not too much, before it converges.
 DEFAULT_STIFFNESS_INITIAL = 1e5
@@ -63,10 +66,6 @@ DEFAULT_EXCITATION_FORCE = 1.0
 DEFAULT_FORCE_NOISE = 0.1
 #: Largest standard deviation of the stiffness the covariance may hold, relative to it [-].
 STIFFNESS_UNCERTAINTY = 0.5
-#: Largest fall of the stiffness estimate per tick, as a factor [-] ...
-STIFFNESS_STEP = 1.25
-#: ... and its largest rise.
-STIFFNESS_RISE = 4.0
 #: Initial standard deviation of the surface position [m] and of its own rate [m/s] (beyond
 #: the known one) at a touch-down.
 SURFACE_UNCERTAINTY = 0.01
@@ -82,7 +81,7 @@ class ContactRLS:
 
     Args:
         dt: sampling period [s].
-        forgetting: forgetting factor per sample, in (0, 1].
+        memory: the forgetting's memory [s], > 0 (``lambda = exp(-dt / memory)``).
         stiffness_initial: first guess of ``k`` [N/m].
         stiffness_min: smallest ``k`` [N/m] the estimate may take.
         stiffness_max: largest ``k`` [N/m] the estimate may take.
@@ -101,7 +100,7 @@ class ContactRLS:
     def __init__(
         self,
         dt: float,
-        forgetting: float = DEFAULT_FORGETTING,
+        memory: float = DEFAULT_MEMORY,
         stiffness_initial: float = DEFAULT_STIFFNESS_INITIAL,
         stiffness_min: float = DEFAULT_STIFFNESS_MIN,
         stiffness_max: float = DEFAULT_STIFFNESS_MAX,
@@ -110,7 +109,9 @@ class ContactRLS:
         force_noise: float = DEFAULT_FORCE_NOISE,
     ) -> None:
         self.dt = positive("dt", dt, "s")
-        self.forgetting = in_range("forgetting", forgetting, 0.0, 1.0, low_open=True)
+        self.memory = positive("memory", memory, "s")
+        #: the forgetting factor per sample [-]
+        self.forgetting = math.exp(-self.dt / self.memory)
         self.stiffness_min = positive("stiffness_min", stiffness_min, "N/m")
         self.stiffness_max = positive("stiffness_max", stiffness_max, "N/m")
         if self.stiffness_max <= self.stiffness_min:
@@ -212,8 +213,9 @@ class ContactRLS:
         # 2. forgetting: all of it while the force varies (the stiffness is observable),
         # else only the surface's part
         deviation = force - self._mean_f
-        self._mean_f += (1.0 - lam) * deviation
-        self._var_f = lam * (self._var_f + (1.0 - lam) * deviation * deviation)
+        mix = 1.0 - lam
+        self._mean_f += mix * deviation
+        self._var_f = (1.0 - mix) * (self._var_f + mix * deviation * deviation)
         self.excited = learn_stiffness and math.sqrt(self._var_f) >= self.excitation_force
         if self.excited:
             a, b, cc, d, e, f = a / lam, b / lam, cc / lam, d / lam, e / lam, f / lam
@@ -227,11 +229,7 @@ class ContactRLS:
         w = c * c / s
         innovation = force - c * g
         if self.excited:
-            # a projection: softer by at most a factor STIFFNESS_STEP per tick (one tick of
-            # noise, seen through a huge covariance, must not throw the stiffness across its
-            # range), stiffer by up to STIFFNESS_RISE (a part stiffer than believed presses
-            # back at once: believing it early is the safe side)
-            k = min(max(k + c * b / s * innovation, k / STIFFNESS_STEP), k * STIFFNESS_RISE)
+            k += c * b / s * innovation
             a -= w * b * b
         g += c * d / s * innovation
         q += c * e / s * innovation
