@@ -19,8 +19,10 @@ from .status import describe
 
 __all__ = ["SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
 #: Every key of a run's summary (``polish --json``), in order; a key a run did not get to is
-#: null. The ``*_true_*`` keys are of the plant's true contact force along the tool axis (null
-#: for a plant without truth); the others of the force the controller was given.
+#: null. ``*_true_*``: the force metrics of the plant's true contact force along the tool
+#: (null for a plant without truth; the others are of the force the controller was given);
+#: ``payload``: the tool on the sensor the stack took off the readings (null if none);
+#: ``plant_info``: what the plant says of itself.
 SUMMARY_KEYS = (
     "scenario",
     "robot",
@@ -54,6 +56,8 @@ SUMMARY_KEYS = (
     "ik_median_us",
     "ik_p99_us",
     "ticks_per_s",
+    "payload",
+    "plant_info",
 )
 
 
@@ -118,6 +122,11 @@ def summary_of(loop: Any, name: str, config: Config, elapsed: float) -> dict[str
     )
     summary.update(summarise(loop))
     summary["ticks_per_s"] = loop.log.ticks / elapsed if elapsed > 0 else None
+    payload = loop.stack.payload
+    if payload is not None:
+        source = "identified" if loop.calibration is not None else "stored"
+        summary["payload"] = {"source": source, **payload.as_dict()}
+    summary["plant_info"] = dict(getattr(loop.plant, "metadata", None) or {})
     return summary
 
 

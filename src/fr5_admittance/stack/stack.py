@@ -6,7 +6,8 @@ whether a kinematic model, a physics engine or the real FR5 answers. A tick is t
 in the order the data flows:
 
 1. :meth:`~ControllerStack.sense`: the tool tip of the measured joints (for the supervisor
-   and the log) and the pressing force along the tool axis;
+   and the log) and the pressing force along the tool axis, the tool's weight taken off
+   when the stack knows its :class:`~.payload.Payload`;
 2. :meth:`~ControllerStack.supervise`: the supervisor (a policy object) judges the reading
    (a bad one is replaced by the last good one), the force limit and the workspace box;
 3. :meth:`~ControllerStack.estimate`: the online estimate of the contact (stiffness, the
@@ -45,6 +46,7 @@ from ..ik import DiffIK, FrameTask
 from ..planning import Phase
 from ..planning.path import PolishingPath
 from ..robot import RobotModel
+from .payload import Payload
 from .record import (
     SAFETY_CLAMPED,
     SAFETY_HELD_READING,
@@ -79,6 +81,11 @@ class ControllerStack:
         tool_frame: the frame of the tool tip.
         estimator: the online contact estimator; ``None`` for one with default settings.
         tilt: the orientation compliance; ``None`` follows the planned orientation.
+        sensor_frame: the frame of the F/T sensor.
+
+    Attributes:
+        payload: the tool on the sensor, whose weight :meth:`sense` takes off each reading
+            (``None``: the readings are used as they come).
     """
 
     def __init__(
@@ -95,6 +102,7 @@ class ControllerStack:
         tool_frame: str = "tool_tip",
         estimator: ContactEstimator | None = None,
         tilt: ToolTilt | None = None,
+        sensor_frame: str = "ft_sensor",
     ) -> None:
         self.robot, self.path, self.controller = robot, path, controller
         self.ik, self.frame_task, self.force = ik, frame_task, force
@@ -103,6 +111,8 @@ class ControllerStack:
         self.supervisor = supervisor if supervisor is not None else PassiveSupervisor()
         self.tool_frame = tool_frame
         self._tool_id = robot.frame_id(tool_frame)
+        self._sensor_id = robot.frame_id(sensor_frame)
+        self.payload: Payload | None = None
         self._measured = robot.model.createData()  # kinematics of the measured joints
         self.estimator = estimator or ContactEstimator(dt, ContactRLS(dt), NormalEstimator(dt))
         self.tilt = tilt
@@ -149,9 +159,9 @@ class ControllerStack:
         k = self.tick
         if k == self.targets.next_refill:
             self.targets.refill(k)
-        tip, f_raw = self.sense(observation)
-        f, flags = self.supervise(k, observation.wrench, f_raw, tip)
-        estimate, axis = self.estimate(k, observation.wrench, tip, f, flags)
+        tip, f_raw, wrench = self.sense(observation)
+        f, flags = self.supervise(k, wrench, f_raw, tip)
+        estimate, axis = self.estimate(k, self._compensated, tip, f, flags)
         e, f_desired, phase, target, flags = self.control_force(k, f, flags)
         if self.tilt is not None:
             target = self.orient(target, estimate)
@@ -187,24 +197,32 @@ class ControllerStack:
         self.tick = k + 1
         return self.q_cmd
 
-    def sense(self, observation) -> tuple[list[float], float]:
-        """Return the tool tip of the measured joints [m] and the pressing force [N].
+    def sense(self, observation) -> tuple[list[float], float, np.ndarray]:
+        """Return the measured tool tip [m], the pressing force [N] and the raw reading.
 
         The tip comes from the IK's own kinematics when the measured joints are the last
         command (an ideal servo: no second FK), else from an FK of its own. The pressing
-        force is ``-Fz`` in the sensor frame, whose z is the tool's.
+        force is ``-Fz`` in the sensor frame, whose z is the tool's, after the tool's weight
+        at the measured orientation is taken off (with a :attr:`payload`). The raw reading
+        is what the supervisor checks against the sensor's range.
         """
-        q = observation.q
+        q, wrench = observation.q, observation.wrench
         if q.tolist() == self._q_cmd_floats:
-            tip = self._p_cmd.tolist()
-            self._sensed = self.robot.data
+            tip, data = self._p_cmd.tolist(), self.robot.data
         else:
             model, data = self.robot.model, self._measured
             pin.forwardKinematics(model, data, q)
             pin.updateFramePlacement(model, data, self._tool_id)
+            if self.payload is not None:
+                pin.updateFramePlacement(model, data, self._sensor_id)
             tip = data.oMf[self._tool_id].translation.tolist()
-            self._sensed = data
-        return tip, -observation.wrench.item(2)
+        self._sensed = data
+        if self.payload is None:
+            self._compensated = wrench
+            return tip, -wrench.item(2), wrench
+        weight = self.payload.wrench(data.oMf[self._sensor_id].rotation)
+        self._compensated = wrench - np.asarray(weight)
+        return tip, weight[2] - wrench.item(2), wrench
 
     def supervise(
         self, k: int, wrench: np.ndarray, f_raw: float, tip: list[float]
