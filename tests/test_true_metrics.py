@@ -18,7 +18,16 @@ TRUE_KEYS = (
     "rms_true_N",
     "rise_time_true_s",
 )
-SHORT = {"path.length": 0.02, "sim.steady_window": 0.1}
+#: A short fr5-experiment run: one 10 mm pass after a 0.3 s dwell.
+SHORT = {"path.kind": "line", "path.length": 0.01, "path.dwell": 0.3, "sim.steady_window": 0.3}
+#: ... with a sensor that reads the contact force exactly.
+PERFECT = {
+    **SHORT,
+    "sensor.noise_std": 0.0,
+    "sensor.cutoff_hz": 0.0,
+    "sensor.delay_ticks": 0,
+    "sensor.bias": 0.0,
+}
 
 
 def test_every_run_reports_the_true_force_keys():
@@ -26,10 +35,11 @@ def test_every_run_reports_the_true_force_keys():
 
 
 def test_with_a_perfect_sensor_the_true_metrics_are_the_measured_ones():
-    config = load_scenario("paper-plane", "TD+AAC", SHORT)
+    config = load_scenario("fr5-experiment", "TD+AAC", PERFECT)
     loop = build(config)
     loop.run()
-    s = summary_of(loop, "paper-plane", config, 1.0)
+    s = summary_of(loop, "fr5-experiment", config, 1.0)
+    assert s["steady_state_band_true_N"] is not None and s["rise_time_true_s"] is not None
     assert s["peak_true_N"] == pytest.approx(s["peak_N"], rel=1e-9)
     assert s["steady_state_band_true_N"] == pytest.approx(s["steady_state_band_N"], rel=1e-6)
     assert s["rms_true_N"] == pytest.approx(s["rms_N"], rel=1e-6)
@@ -37,7 +47,7 @@ def test_with_a_perfect_sensor_the_true_metrics_are_the_measured_ones():
 
 
 def test_with_sensor_noise_the_true_force_is_not_the_reading():
-    config = load_scenario("fr5-experiment", "TD+AAC", {**SHORT, "path.kind": "line"})
+    config = load_scenario("fr5-experiment", "TD+AAC", SHORT)
     loop = build(config)
     loop.run()
     s = summary_of(loop, "fr5-experiment", config, 1.0)
@@ -63,10 +73,10 @@ class _Blind:
 
 
 def test_a_plant_without_truth_gives_null_true_metrics():
-    config = load_scenario("paper-plane", "TD+AAC", SHORT)
+    config = load_scenario("fr5-experiment", "TD+AAC", SHORT)
     loop = build(config)
     runner = Runner(loop.stack, _Blind(loop.plant), config["sim.steady_window"])
     runner.run()
-    s = summary_of(runner, "paper-plane", config, 1.0)
+    s = summary_of(runner, "fr5-experiment", config, 1.0)
     assert s["status"] == "completed" and s["peak_N"] is not None
     assert all(s[key] is None for key in TRUE_KEYS)
