@@ -24,6 +24,7 @@ __all__ = ["build_parser", "main"]
 COMMANDS = (
     "demo",
     "paper",
+    "experiment",
     "polish",
     "table",
     "compare",

@@ -15,7 +15,7 @@ import importlib
 import pkgutil
 from collections.abc import Iterator
 from importlib import metadata
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from .errors import ConfigError
 
@@ -73,8 +73,13 @@ class Registry(Generic[T]):
         load_plugins()
 
     def register(self, name: str, entry: T, replace: bool = False) -> T:
-        """Add ``entry`` under ``name``; a second entry of a name needs ``replace``."""
+        """Add ``entry`` under ``name``; a second entry of a name needs ``replace``.
+
+        The built-in entries are discovered first, so the order of the entries (and of their
+        settings) does not depend on which module happened to be imported first.
+        """
         global _version
+        self._discover()
         if not isinstance(name, str) or not name or "+" in name or name != name.strip():
             raise ConfigError(
                 f"{self.what} name {name!r} is not allowed: expected a non-empty name "
@@ -112,6 +117,14 @@ class Registry(Generic[T]):
                 + hint
             )
         return entry
+
+    def settings(self) -> list:
+        """Return the ``settings`` of every entry, each key once (the first entry's wins)."""
+        seen: dict[str, Any] = {}
+        for entry in self:
+            for setting in getattr(entry, "settings", ()):
+                seen.setdefault(setting.key, setting)
+        return list(seen.values())
 
     def __iter__(self) -> Iterator[T]:
         self._discover()
