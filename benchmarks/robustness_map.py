@@ -115,6 +115,9 @@ def main() -> int:
     parser.add_argument("--controllers", help="comma-separated kinds (default: the spec's)")
     parser.add_argument("--json", type=Path, help="write every row here")
     parser.add_argument("--update-readme", type=Path, metavar="README")
+    parser.add_argument(
+        "--from-json", type=Path, help="take the rows of an earlier --json instead of running"
+    )
     args = parser.parse_args()
     spec = load_spec()
     axes = spec["axes"]
@@ -128,12 +131,16 @@ def main() -> int:
         for values in itertools.product(*axes.values())
     ]
     start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        rows = []
-        for i, row in enumerate(pool.map(run_cell, jobs), 1):
-            rows.append(row)
-            print(f"[{i}/{len(jobs)}] {row['controller']} {row} ", file=sys.stderr)
-    print(f"{len(jobs)} runs in {time.perf_counter() - start:.0f} s", file=sys.stderr)
+    if args.from_json:
+        rows = json.loads(args.from_json.read_text(encoding="utf-8"))
+        controllers = list(dict.fromkeys(row["controller"] for row in rows))
+    else:
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            rows = []
+            for i, row in enumerate(pool.map(run_cell, jobs), 1):
+                rows.append(row)
+                print(f"[{i}/{len(jobs)}] {row['controller']} {row} ", file=sys.stderr)
+        print(f"{len(jobs)} runs in {time.perf_counter() - start:.0f} s", file=sys.stderr)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1), encoding="utf-8")
     text = markdown(rows, axes, controllers)
@@ -145,9 +152,10 @@ def main() -> int:
         block = "\n".join(
             [
                 first,
-                "Measured by `.venv/bin/python benchmarks/robustness_map.py --update-readme "
-                "README.md` (the cells of `src/fr5_admittance/scenarios/sweeps/robustness.toml`"
-                ", `fr5-experiment` with its shipped settings otherwise).",
+                "Measured by `.venv/bin/python benchmarks/robustness_map.py --controllers "
+                f"{','.join(controllers)} --update-readme README.md` (the cells of "
+                "`src/fr5_admittance/scenarios/sweeps/robustness.toml`, `fr5-experiment` with "
+                "its shipped settings otherwise).",
                 "",
                 text,
                 last,

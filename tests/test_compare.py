@@ -72,6 +72,7 @@ def test_an_unstable_controller_is_refused_naming_it(capsys):
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("arm_runs")  # shares conftest.arm_run's cached runs
 @pytest.mark.parametrize("scenario", README_SCENARIOS)
 def test_readme_league_tables_are_current(scenario):
     summaries = run_compare(scenario, run=lambda s, c, p: arm_run(s, c)[2])
