@@ -28,6 +28,7 @@ COMMANDS = (
     "polish",
     "emulate",
     "table",
+    "compare",
     "replay",
     "faults",
     "bench",

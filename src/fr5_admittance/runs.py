@@ -19,10 +19,11 @@ from .status import describe
 
 __all__ = ["SUMMARY_KEYS", "load_scenario", "run_scenario", "summary_of"]
 #: Every key of a run's summary (``polish --json``), in order; a key a run did not get to is
-#: null. ``*_true_N``: the force metrics of the plant's true contact force along the tool
-#: (null for a plant without truth, such as the real arm); ``payload``: the tool on the sensor
-#: the stack took off the readings (null if none); ``plant_info``: what the plant says of
-#: itself; ``realtime``: the deadline statistics of a run paced in wall-clock time
+#: null. ``*_true_*``: the force metrics of the plant's true contact force along the tool
+#: (null for a plant without truth, such as the real arm; the others are of the force the
+#: controller was given); ``payload``: the tool on the sensor the stack took off the readings
+#: (null if none); ``plant_info``: what the plant says of itself; ``realtime``: the deadline
+#: statistics of a run paced in wall-clock time
 #: (:meth:`~fr5_admittance.realtime.TickTiming.summary`, with ``stops``: a robot's answers to
 #: the stop commands that ended its run), null for a simulated run.
 SUMMARY_KEYS = (
@@ -50,6 +51,7 @@ SUMMARY_KEYS = (
     "overshoot_true_N",
     "steady_state_band_true_N",
     "rms_true_N",
+    "rise_time_true_s",
     "path_error_rms_mm",
     "path_error_max_mm",
     "min_joint_margin_rad",

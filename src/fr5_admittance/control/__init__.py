@@ -4,6 +4,14 @@ Every controller follows :class:`ForceController`: ``step(f_desired, f_measured)
 forces positive when pressing and ``e`` [m] along the surface's outward normal.
 """
 
+# ruff: noqa: E402
+from .registry import CONTROLLERS as _CONTROLLERS
+
+# Discover the built-in controllers before any of their modules registers one: each module
+# is then imported with its siblings complete, and the kinds come in their modules' order
+# (AC, AAC, then the rest) whichever module a user imports first.
+_CONTROLLERS.names()
+
 from .adaptive import AdaptiveAdmittanceController
 from .admittance import AdmittanceController
 from .controller import ForceController

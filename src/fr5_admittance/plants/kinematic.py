@@ -127,7 +127,14 @@ class KinematicPlant:
         if self.tool_weight is not None:  # the sensor reads the weight, the part does not
             wrench = tuple(a + b for a, b in zip(wrench, self._weight(), strict=True))
         reading = self.sensor.measure(wrench, self._R_sensor)
-        self.truth = Truth(state.force_world, state.normal_force, along_tool, state.stiffness, tip)
+        self.truth = Truth(
+            state.force_world,
+            state.normal_force,
+            along_tool,
+            state.stiffness,
+            tip,
+            state.normal_world,
+        )
         return Observation(t, self._q, reading)
 
     def close(self) -> None:

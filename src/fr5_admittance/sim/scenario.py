@@ -19,6 +19,7 @@ import pinocchio as pin
 from ..analysis.run_metrics import FORCE_METRIC_PHASES
 from ..config import Config
 from ..errors import Fr5AdmittanceError, InvalidParameter
+from ..estimation import estimator_from
 from ..ik import (
     CartesianSpeedLimit,
     ConfigurationLimit,
@@ -36,6 +37,7 @@ from ..runner import Runner, true_force_block
 from ..stack.payload import Calibration, Payload, calibration_poses, check_poses
 from ..stack.stack import ControllerStack
 from ..stack.supervisor import Supervisor
+from ..stack.tilt import ToolTilt
 from .arm_settings import payload_mode, safety_settings
 from .setup import (
     check_scenario_stability,
@@ -242,6 +244,9 @@ def build(
         if config["safety.tool_speed"] > 0.0:
             limits.append(CartesianSpeedLimit(robot, "tool_tip", config["safety.tool_speed"]))
     ik = DiffIK(robot, tasks, limits, dt, solver=config["ik.solver"], fallback=_fallback(config))
+    tilt = None
+    if config["orientation.enabled"]:
+        tilt = ToolTilt(dt, config["orientation.max_angle"], config["orientation.max_rate"])
     stack = ControllerStack(
         robot,
         path,
@@ -252,6 +257,8 @@ def build(
         q0,
         dt,
         supervisor,
+        estimator=estimator_from(config, dt),
+        tilt=tilt,
     )
     mode = payload_mode(config)
     if mode == "stored":
@@ -341,7 +348,7 @@ def summarise(loop: Runner, steady_window: float | None = None) -> dict[str, Any
 
     Every key is present; a metric the run did not get to is ``None`` (no steady window
     reached, never settled, never polished; no steady state at all unless the run
-    completed). The ``*_true_N`` keys are the force metrics of the plant's true contact force
+    completed). The ``*_true_*`` keys are the force metrics of the plant's true contact force
     along the tool (``None`` for a plant without truth). ``steady_window`` [s], if it differs
     from the loop's, recomputes the metrics from the log in memory with that window.
     """
@@ -364,4 +371,10 @@ def summarise(loop: Runner, steady_window: float | None = None) -> dict[str, Any
 
 
 #: The force metrics of the true contact force, by the keys of the measured ones + ``_true``.
-TRUE_FORCE_KEYS = ("peak_true_N", "overshoot_true_N", "steady_state_band_true_N", "rms_true_N")
+TRUE_FORCE_KEYS = (
+    "peak_true_N",
+    "overshoot_true_N",
+    "steady_state_band_true_N",
+    "rms_true_N",
+    "rise_time_true_s",
+)
