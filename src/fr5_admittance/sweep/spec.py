@@ -551,7 +551,10 @@ def load_spec(path: str | Path) -> Spec:
         ConfigError: the file cannot be read, is not TOML, or the spec is not valid.
     """
     file = spec_path(path)
-    table = _read_toml(file)
+    try:
+        table = _read_toml(file)
+    except ConfigError as error:  # the reader speaks of scenario files
+        raise ConfigError(str(error).replace("scenario file", "sweep spec", 1)) from None
     return parse_spec(table, origin=str(path))
 
 
