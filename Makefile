@@ -10,7 +10,7 @@ OUT    ?= results
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev,fast,peers]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,fast,peers,sweep]"
 	touch $(STAMP)
 
 demo: $(STAMP)

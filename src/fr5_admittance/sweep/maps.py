@@ -15,6 +15,7 @@ the paper's eq. 22 are drawn over the panels that adapt.
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -52,6 +53,8 @@ STATUS_COLORS = {
 _DPI = 110
 _METADATA = {"Software": None}
 _ANNOTATE_CELLS = 120
+#: Periods at which the stability bound is computed for the overlay.
+_BOUND_POINTS = 48
 
 
 def _close(word: str, choices: Sequence[str]) -> str:
@@ -108,27 +111,35 @@ def _worst(statuses: list[str]) -> str:
     return max(statuses, key=lambda s: order.index(s) if s in order else len(order))
 
 
+@functools.lru_cache(maxsize=16)
+def _bounds(m: float, b: float, k: float, k_min: float, k_max: float, lo: float, hi: float):
+    """``(periods, exact sigma bound, eq. 22 bound)`` over ``lo .. hi`` (a bound costs ~0.1 s)."""
+    from ..control.stability import max_stable_sigma, paper_sigma_bound
+    from ..errors import UnstableSettings
+
+    periods = np.geomspace(lo, hi, _BOUND_POINTS) if lo > 0 else np.linspace(lo, hi, _BOUND_POINTS)
+    exact = []
+    for dt in periods:
+        try:
+            exact.append(max_stable_sigma(m, b, float(dt), k_min, k_max, k))
+        except UnstableSettings:  # the admittance loop itself is unstable: no sigma is stable
+            exact.append(0.0)
+    paper = [paper_sigma_bound(m, b, float(dt)) for dt in periods]
+    return periods, np.array(exact), np.array(paper)
+
+
 def _bound_curve(meta: dict, dt_is_x: bool, lo: float, hi: float):
     """The exact and eq. 22 sigma bounds over periods ``lo .. hi`` at the base's settings."""
     from ..commands.paper import settings_schema
-    from ..control.stability import max_stable_sigma, paper_sigma_bound
-    from ..errors import UnstableSettings
     from .batch1d import paper_keys
 
     keys = paper_keys(settings_schema())
     base = meta["base_settings"]
     m, b, k = base[keys["m"]], base[keys["b"]], base[keys["k"]]
     k_mean, k_amp = base[keys["stiffness"]], base[keys["stiffness_amplitude"]]
-    periods = np.geomspace(lo, hi, 60) if lo > 0 else np.linspace(lo, hi, 60)
-    exact = []
-    for dt in periods:
-        try:
-            exact.append(max_stable_sigma(m, b, float(dt), k_mean - k_amp, k_mean + k_amp, k))
-        except UnstableSettings:  # the admittance loop itself is unstable: no sigma is stable
-            exact.append(0.0)
-    paper = [paper_sigma_bound(m, b, float(dt)) for dt in periods]
+    periods, exact, paper = _bounds(m, b, k, k_mean - k_amp, k_mean + k_amp, float(lo), float(hi))
     label = f"m = {m:g} kg, b = {b:g} N s/m, k_e = {k_mean:g} ± {k_amp:g} N/m"
-    return periods, np.array(exact), np.array(paper), dt_is_x, label
+    return periods, exact, paper, dt_is_x, label
 
 
 def plot_map(
@@ -157,6 +168,7 @@ def plot_map(
     from matplotlib.colors import ListedColormap, LogNorm, Normalize
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
+    from matplotlib.ticker import NullLocator
 
     folder = Path(folder)
     table = read_results(folder)
@@ -303,8 +315,10 @@ def plot_map(
                     ax.scatter(px[missing], py[missing], marker="x", c="#888888", s=14)
             if x_scale == "log":
                 ax.set_xscale("log")
+                ax.xaxis.set_minor_locator(NullLocator())  # minor log ticks cost seconds
             if y_scale == "log":
                 ax.set_yscale("log")
+                ax.yaxis.set_minor_locator(NullLocator())
             if x_scale == "list" and gridded:
                 ax.set_xticks(x_values)
             if y_scale == "list" and gridded:
@@ -335,9 +349,9 @@ def plot_map(
             ncol=min(6, len(present)),
             fontsize=8,
         )
-        fig.tight_layout(rect=(0, 0.08, 1, 1))
+        _layout(fig, rows_n, cols_n, bottom=0.1)
     else:
-        fig.tight_layout(rect=(0, 0, 0.92, 1))
+        _layout(fig, rows_n, cols_n, right=0.9)
         if mappable is not None:
             bar_ax = fig.add_axes((0.93, 0.15, 0.015, 0.7))
             fig.colorbar(mappable, cax=bar_ax, label=metric)
@@ -349,6 +363,19 @@ def plot_map(
     target.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(target, dpi=_DPI, metadata=_METADATA)
     return target
+
+
+def _layout(fig, rows: int, cols: int, bottom: float = 0.0, right: float = 1.0) -> None:
+    """Fixed margins (tight_layout measures every tick label and takes seconds here)."""
+    width, height = fig.get_size_inches()
+    fig.subplots_adjust(
+        left=0.9 / width,
+        right=right - 0.25 / width,
+        bottom=bottom + 0.6 / height,
+        top=1.0 - 0.75 / height,
+        wspace=0.2,
+        hspace=0.3,
+    )
 
 
 def _dt_key(meta: dict, x: str, y: str) -> str | None:
