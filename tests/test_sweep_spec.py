@@ -1,0 +1,170 @@
+"""Sweep specs are checked whole before anything runs: one clear error line per problem."""
+
+from __future__ import annotations
+
+import pytest
+
+from fr5_admittance.cli import main
+from fr5_admittance.errors import ConfigError
+from fr5_admittance.sweep.spec import load_spec, parse_spec, shipped_specs
+
+ARM = {"base": "fr5-experiment", "axes": {"env.stiffness": [3000.0, 6000.0]}}
+PAPER = {"base": "paper", "axes": {"controller.sigma": {"log": [1e-3, 1e-2], "n": 3}}}
+
+
+def _error(table: dict) -> str:
+    with pytest.raises(ConfigError) as caught:
+        parse_spec(table, "s.toml")
+    message = str(caught.value)
+    assert "\n" not in message
+    assert message.startswith("s.toml")
+    return message
+
+
+def test_a_valid_spec_is_read():
+    spec = parse_spec(
+        {
+            **ARM,
+            "controllers": ["AC", "TD+AAC"],
+            "replicas": 2,
+            "set": {"path": {"length": 0.01}},
+            "axes": {
+                "env": {"stiffness": {"log": [1e3, 1e5], "n": 3}},
+                "servo.delay_ticks": [0, 2],
+            },
+        },
+        "s.toml",
+    )
+    assert spec.model == "arm" and spec.plant == "kinematic"
+    assert spec.axis_keys == ("env.stiffness", "servo.delay_ticks")
+    assert spec.axes[0].values == (1e3, pytest.approx(1e4), 1e5)
+    assert spec.fixed == {"path.length": 0.01}
+    assert spec.replica_seeds == (1, 2)  # from the base's sim.seed = 1
+    assert spec.count() == 3 * 2 * 2 * 2
+    paper = parse_spec(PAPER, "p.toml")
+    assert paper.model == "paper" and paper.plant == "1-D"
+    assert paper.controllers == ("TD+AAC",) and paper.surfaces == ("plane",)
+
+
+@pytest.mark.parametrize(
+    ("change", "expected"),
+    [
+        ({"desgin": "grid"}, "unknown key 'desgin'; did you mean 'design'?"),
+        ({"design": "latin"}, "design = 'latin' is not allowed"),
+        ({"design": "lhs"}, "design = 'lhs' needs samples"),
+        ({"samples": 10}, "samples is for design = 'random' or 'lhs'"),
+        ({"replicas": 0}, "replicas = 0 is not allowed: expected an integer >= 1"),
+        ({"replicas": "2"}, "replicas = '2' has the wrong type: expected an integer"),
+        ({"seed": -1}, "seed = -1 is not allowed"),
+        ({"allow_unstable": "yes"}, "allow_unstable = 'yes' has the wrong type"),
+        ({"controllers": "AC"}, "controllers = 'AC' has the wrong type: expected a list"),
+        ({"controllers": []}, "controllers is empty"),
+        ({"controllers": ["TD+ACC"]}, "controllers: 'TD+ACC' is not known; did you mean"),
+        ({"controllers": ["AC", "AC"]}, "controllers names 'AC' twice"),
+        ({"plant": "mujoco"}, "plant 'mujoco' is not known"),
+        ({"surfaces": ["sine"]}, "surfaces is for the 1-D loop"),
+        ({"axes": {}}, "axes is empty"),
+        ({"axes": {"env.stiffness": []}}, "axes.env.stiffness is empty"),
+        ({"axes": {"env.stiffness": {"lin": [1e3, 2e3], "n": 0}}}, "the axis is empty"),
+        (
+            {"axes": {"env.stiffness": {"log": [0.0, 1e5], "n": 3}}},
+            "a log range needs both ends > 0",
+        ),
+        (
+            {"axes": {"env.stiffness": {"log": [-1e3, 1e5], "n": 3}}},
+            "a log range needs both ends > 0",
+        ),
+        ({"axes": {"env.stiffness": {"log": [1e3, 1e5]}}}, "needs n, the number of values"),
+        ({"axes": {"env.stiffness": {"lin": [1e3, 1e5], "m": 3}}}, "unknown key 'm'"),
+        ({"axes": {"env.stiffness": {"lin": [1e3, 1e5], "log": [1, 2], "n": 2}}}, "exactly one"),
+        ({"axes": {"env.stiffness": {"lin": [1e3], "n": 2}}}, "expected [a, b]"),
+        (
+            {"axes": {"env.stifness": [1e3]}},
+            "'env.stifness' is not a setting of base 'fr5-experiment'; "
+            "did you mean 'env.stiffness'?",
+        ),
+        ({"axes": {"env.stiffness": ["hard"]}}, "env.stiffness = 'hard' has the wrong type"),
+        ({"axes": {"env.stiffness": [-5.0]}}, "env.stiffness = -5.0 is not allowed"),
+        ({"axes": {"servo.delay_ticks": {"lin": [0, 4], "n": 4}}}, "not whole numbers"),
+        ({"axes": {"servo.delay_ticks": [0.5]}}, "has the wrong type: expected an integer"),
+        ({"axes": {"path.kind": {"lin": [0, 1], "n": 2}}}, "give a list of values"),
+        ({"axes": {"controller.kind": ["AC"]}}, "list the controllers in `controllers`"),
+        ({"set": {"path.lenght": 0.01}}, "'path.lenght' is not a setting of base"),
+        ({"set": {"env.stiffness": 1.0}}, "is both in set and in axes"),
+        ({"replicas": 2, "replica_seeds": [1]}, "expected one per replica (2)"),
+        ({"replicas": 2, "replica_seeds": [4, 4]}, "replica_seeds repeats a seed"),
+        ({"replicas": 2, "axes": {"sim.seed": [1, 2]}}, "sim.seed is an axis"),
+        ({"base": "fr5-experimnt"}, "scenario 'fr5-experimnt' does not exist"),
+        ({"base": "missing.toml"}, "scenario file 'missing.toml' does not exist"),
+        ({"base": 3}, "base = 3 is not allowed"),
+    ],
+)
+def test_bad_arm_specs_are_refused_with_one_line(change, expected):
+    assert expected in _error({**ARM, **change})
+
+
+@pytest.mark.parametrize(
+    ("change", "expected"),
+    [
+        ({"axes": {"controller.sigmaa": [0.01]}}, "did you mean 'controller.sigma'?"),
+        ({"axes": {"path.length": [0.1]}}, "'path.length' is not a setting of base 'paper'"),
+        ({"controllers": ["TD+AC"]}, "controllers: 'TD+AC' is not known"),
+        ({"surfaces": ["wave"]}, "surfaces: 'wave' is not known"),
+        ({"replicas": 3}, "the 1-D loop has no noise"),
+        ({"plant": "kinematic"}, "base 'paper' is the 1-D loop"),
+        ({"design": "random", "samples": 5}, "n is for design = 'grid'"),
+    ],
+)
+def test_bad_paper_specs_are_refused_with_one_line(change, expected):
+    assert expected in _error({**PAPER, **change})
+
+
+def test_the_cli_refuses_a_bad_spec_with_exit_2_before_anything_runs(tmp_path, capsys):
+    spec = tmp_path / "bad.toml"
+    spec.write_text('base = "fr5-experiment"\n[axes]\n"env.stiffness" = {log = [0, 1e5], n = 3}\n')
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and "log range" in err[0]
+    assert not out.exists()
+    assert main(["sweep", str(tmp_path / "none.toml")]) == 2
+    assert "sweep spec" in capsys.readouterr().err
+    spec.write_text("base = [")
+    assert main(["sweep", str(spec)]) == 2
+    assert "is not valid TOML" in capsys.readouterr().err
+
+
+def test_the_cli_dry_run_prints_runs_and_estimate(tmp_path, capsys):
+    assert main(["sweep", "arm-robustness", "--dry-run", "--json"]) == 0
+    import json
+
+    info = json.loads(capsys.readouterr().out)
+    assert info["runs"] == 9 * 5 * 4 and info["estimate_s"] > 0
+
+
+@pytest.mark.parametrize("name", shipped_specs())
+def test_shipped_specs_load(name):
+    spec = load_spec(name)
+    assert spec.count() > 0
+    assert len(spec.axes) == 2
+
+
+def test_shipped_specs_are_package_data():
+    import tomllib
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
+    data = tomllib.loads(text)["tool"]["setuptools"]["package-data"]["fr5_admittance"]
+    assert "scenarios/sweeps/*.toml" in data
+    assert set(shipped_specs()) == {"aac-stability", "arm-robustness"}
+
+
+def test_every_role_of_the_1d_run_is_a_key_of_the_paper_schema():
+    from fr5_admittance.commands.paper import settings_schema
+    from fr5_admittance.sweep.batch1d import PAPER_ROLES, paper_keys
+
+    schema = settings_schema()
+    keys = paper_keys(schema)
+    assert set(keys) == set(PAPER_ROLES)
+    assert all(key in schema.settings for key in keys.values())
+    assert len(set(keys.values())) == len(keys)
