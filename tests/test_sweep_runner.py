@@ -1,0 +1,217 @@
+"""Sweeps on a real Dask LocalCluster: rows equal lone runs, a lost worker loses no run, an
+interrupted sweep resumes to the same table, Ctrl-C on the command line keeps what finished."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("distributed")
+pytest.importorskip("pyarrow")
+
+from distributed import Client, LocalCluster  # noqa: E402
+
+from fr5_admittance.errors import Fr5AdmittanceError  # noqa: E402
+from fr5_admittance.runs import SUMMARY_KEYS, run_scenario  # noqa: E402
+from fr5_admittance.sweep.plan import plan_runs  # noqa: E402
+from fr5_admittance.sweep.runner import run_sweep  # noqa: E402
+from fr5_admittance.sweep.spec import parse_spec  # noqa: E402
+from fr5_admittance.sweep.table import TIMING_COLUMNS, read_results  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+#: A tiny polishing run (~1100 ticks at 8 ms, ~0.6 s): 1 cm of path after a 0.3 s dwell.
+TINY = {"path.length": 0.01, "path.dwell": 0.3, "sim.steady_window": 0.3}
+
+
+def _arm_spec(axes, controllers=("AC", "TD+AAC"), **more):
+    fixed = {k: v for k, v in TINY.items() if k not in axes}
+    table = {"base": "fr5-experiment", "controllers": list(controllers), "set": fixed, "axes": axes}
+    return parse_spec({**table, **more}, "tiny.toml")
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
+    )
+    with Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
+def _rows(folder):
+    table = read_results(folder)
+    return [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in table.to_pylist()]
+
+
+def test_a_sweep_row_equals_the_same_run_done_alone(client, tmp_path):
+    spec = _arm_spec(
+        {"env.stiffness": [6000.0, 1e6], "sim.steady_window": [0.3, 50.0]},
+        controllers=("AC", "TD+AAC"),
+    )
+    report = run_sweep(spec, tmp_path / "s", client=client, progress=False, say=lambda _: None)
+    assert report.done == 8 and not report.interrupted
+    rows = read_results(tmp_path / "s").to_pylist()
+    assert [r["run_index"] for r in rows] == list(range(8))
+    statuses = {}
+    for run, row in zip(plan_runs(spec), rows, strict=True):
+        assert row["run_id"] == run.run_id
+        assert row["env.stiffness"] == run.point["env.stiffness"]
+        assert row["controller"] == run.controller and row["seed"] == run.seed == 1
+        statuses[row["status"]] = statuses.get(row["status"], 0) + 1
+        try:
+            alone = run_scenario("fr5-experiment", run.controller, None, run.overrides)
+        except Fr5AdmittanceError as error:  # refused alone: the row says the same
+            assert row["status"] in ("rejected", "unstable")
+            assert row["error"] == str(error)
+            assert row["peak_N"] is None and row["ticks"] is None
+            continue
+        assert row["error"] is None and row["wall_s"] > 0 and row["version"]
+        for key in SUMMARY_KEYS:
+            if key not in ("ik_median_us", "ik_p99_us", "ticks_per_s"):
+                assert row[key] == alone[key], key
+    # stiff contact: the stability check refuses; a window longer than the path: refused
+    assert statuses == {"completed": 2, "rejected": 2, "unstable": 4}
+
+
+def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
+    spec = _arm_spec({"env.stiffness": [4000.0, 6000.0, 8000.0]})
+    quiet = {"client": client, "progress": False, "say": lambda _: None}
+    run_sweep(spec, tmp_path / "whole", **quiet)
+
+    seen = []
+
+    def stop(rows):
+        seen.extend(rows)
+        if len(seen) >= 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt, match="--resume"):
+        run_sweep(spec, tmp_path / "part", on_rows=stop, **quiet)
+    partial = read_results(tmp_path / "part")
+    assert 2 <= partial.num_rows < 6  # what finished is saved, the rest is not
+    assert (tmp_path / "part" / "results.parquet").is_file()
+    with pytest.raises(Fr5AdmittanceError, match="--resume"):
+        run_sweep(spec, tmp_path / "part", **quiet)  # never overwritten by accident
+    report = run_sweep(spec, tmp_path / "part", resume=True, **quiet)
+    assert report.skipped == partial.num_rows and report.done == 6 - partial.num_rows
+    assert _rows(tmp_path / "part") == _rows(tmp_path / "whole")
+    again = run_sweep(spec, tmp_path / "part", resume=True, **quiet)
+    assert again.done == 0 and again.skipped == 6
+
+
+def test_a_killed_worker_loses_no_run(tmp_path):
+    spec = _arm_spec({"env.stiffness": [4000.0, 5000.0, 6000.0, 7000.0]})
+    cluster = LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
+    )
+    killed = []
+    with Client(cluster) as client:
+
+        def kill_one(rows):
+            if killed:
+                return
+            busy = [w for w, keys in client.processing().items() if keys]
+            pids = client.run(os.getpid)
+            victim = busy[0] if busy else next(iter(pids))
+            killed.append((victim, client.processing()[victim]))
+            os.kill(pids[victim], signal.SIGKILL)
+
+        report = run_sweep(
+            spec,
+            tmp_path / "k",
+            client=client,
+            on_rows=kill_one,
+            progress=False,
+            say=lambda _: None,
+        )
+    cluster.close()
+    assert killed and killed[0][1], "a worker was killed while it ran a task"
+    rows = read_results(tmp_path / "k").to_pylist()
+    assert report.done == len(rows) == 8
+    assert {r["status"] for r in rows} == {"completed"}  # the lost task ran again elsewhere
+    assert sorted(r["run_index"] for r in rows) == list(range(8))
+
+
+def test_the_command_line_sweeps_a_1d_map_draws_it_and_keeps_rows_on_ctrl_c(tmp_path):
+    spec = tmp_path / "p.toml"
+    spec.write_text(
+        'base = "paper"\ncontrollers = ["AC", "AAC", "TD+AAC"]\nsurfaces = ["plane", "sine"]\n'
+        "allow_unstable = true\n"
+        '[set]\n"sim.duration" = 1.0\n"sim.steady_window" = 0.5\n'
+        '[axes]\n"sim.dt" = {log = [1e-3, 2e-2], n = 4}\n'
+        '"controller.sigma" = {log = [1e-3, 1.0], n = 4}\n'
+    )
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    command = [sys.executable, "-m", "fr5_admittance", "sweep", str(spec), "--workers", "1"]
+    out = tmp_path / "s"
+    done = subprocess.run(
+        [*command, "--out", str(out), "--json", "--engine", "scalar"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    assert report["runs"] == report["done"] == 4 * 4 * 3 * 2
+    assert set(report["statuses"]) <= {"completed", "diverged", "rejected"}
+    assert "rejected" in report["statuses"]  # sigma >= dt*b/m is refused by the controller
+    assert {Path(p).name for p in report["maps"]} == {
+        "status.png",
+        "overshoot_N.png",
+        "steady_state_band_N.png",
+        "rms_N.png",
+    }
+    assert "96 runs" in done.stderr and "about" in done.stderr  # count and estimate first
+    plotted = subprocess.run(
+        [sys.executable, "-m", "fr5_admittance", "sweep", "--plot", str(out)]
+        + ["--x", "controller.sigma", "--y", "sim.dt", "--metric", "settling_time_s"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert plotted.returncode == 0, plotted.stderr
+    assert Path(plotted.stdout.strip()).is_file()
+
+    # Ctrl-C while the runs go: the finished rows are saved, --resume does the rest
+    slow = tmp_path / "slow"
+    spec.write_text(  # 8 tasks (one per period) of two 200k-tick runs, ~1 s each
+        'base = "paper"\ncontrollers = ["AAC"]\n[set]\n"sim.duration" = 20.0\n'
+        '"sim.steady_window" = 1.0\n[axes]\n"sim.dt" = {lin = [1e-4, 1.7e-4], n = 8}\n'
+        '"controller.sigma" = [0.001, 0.002]\n'
+    )
+    process = subprocess.Popen(
+        [*command, "--out", str(slow), "--engine", "scalar", "--no-maps"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and not list((slow / "parts").glob("*.parquet")):
+        time.sleep(0.1)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "--resume" in err.splitlines()[-1]
+    saved = read_results(slow).num_rows
+    assert 2 <= saved < 16
+    resumed = subprocess.run(
+        [*command, "--out", str(slow), "--resume", "--json", "--no-maps", "--engine", "scalar"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert resumed.returncode == 0, resumed.stderr
+    assert json.loads(resumed.stdout)["skipped"] == saved
+    assert read_results(slow).num_rows == 16
