@@ -105,6 +105,16 @@ def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
     assert _rows(tmp_path / "part") == _rows(tmp_path / "whole")
     again = run_sweep(spec, tmp_path / "part", resume=True, **quiet)
     assert again.done == 0 and again.skipped == 6
+    assert not (tmp_path / "part" / "parts").exists()  # merged and tidied
+
+
+def test_the_same_spec_runs_on_an_existing_cluster_by_its_address(client, tmp_path):
+    spec = _arm_spec({"env.stiffness": [6000.0]}, controllers=("AC",))
+    address = client.scheduler.address
+    report = run_sweep(spec, tmp_path / "s", scheduler=address, progress=False, say=lambda _: None)
+    assert report.done == 1 and report.workers == 2
+    assert read_results(tmp_path / "s").column("status").to_pylist() == ["completed"]
+    assert client.run(os.getpid)  # the cluster is still up: a sweep closes only its own
 
 
 def test_a_killed_worker_loses_no_run(tmp_path):
@@ -140,78 +150,67 @@ def test_a_killed_worker_loses_no_run(tmp_path):
     assert sorted(r["run_index"] for r in rows) == list(range(8))
 
 
-def test_the_command_line_sweeps_a_1d_map_draws_it_and_keeps_rows_on_ctrl_c(tmp_path):
+def _cli(args, **kwargs):
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    command = [sys.executable, "-m", "fr5_admittance", "sweep", *args]
+    return subprocess.Popen(
+        command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs
+    )
+
+
+def test_the_command_line_sweeps_a_1d_map_and_draws_it(tmp_path, capsys):
+    from fr5_admittance.cli import main
+
     spec = tmp_path / "p.toml"
     spec.write_text(
-        'base = "paper"\ncontrollers = ["AC", "AAC", "TD+AAC"]\nsurfaces = ["plane", "sine"]\n'
-        "allow_unstable = true\n"
+        'base = "paper"\ncontrollers = ["AAC"]\nallow_unstable = true\n'
         '[set]\n"sim.duration" = 1.0\n"sim.steady_window" = 0.5\n'
-        '[axes]\n"sim.dt" = {log = [1e-3, 2e-2], n = 4}\n'
-        '"controller.sigma" = {log = [1e-3, 1.0], n = 4}\n'
+        '[axes]\n"sim.dt" = {log = [1e-3, 2e-2], n = 3}\n'
+        '"controller.sigma" = {log = [1e-3, 1.0], n = 3}\n'
     )
-    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
-    command = [sys.executable, "-m", "fr5_admittance", "sweep", str(spec), "--workers", "1"]
     out = tmp_path / "s"
-    done = subprocess.run(
-        [*command, "--out", str(out), "--json", "--engine", "scalar"],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert done.returncode == 0, done.stderr
-    report = json.loads(done.stdout)
-    assert report["runs"] == report["done"] == 4 * 4 * 3 * 2
-    assert set(report["statuses"]) <= {"completed", "diverged", "rejected"}
-    assert "rejected" in report["statuses"]  # sigma >= dt*b/m is refused by the controller
+    process = _cli([str(spec), "--workers", "1", "--out", str(out), "--json"])
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    report = json.loads(stdout)
+    assert report["runs"] == report["done"] == 9
+    # sigma >= dt*b/m is refused; at 20 ms the admittance loop itself runs away
+    assert report["statuses"] == {"completed": 4, "diverged": 3, "rejected": 2}
     assert {Path(p).name for p in report["maps"]} == {
         "status.png",
         "overshoot_N.png",
         "steady_state_band_N.png",
         "rms_N.png",
     }
-    assert "96 runs" in done.stderr and "about" in done.stderr  # count and estimate first
-    plotted = subprocess.run(
-        [sys.executable, "-m", "fr5_admittance", "sweep", "--plot", str(out)]
-        + ["--x", "controller.sigma", "--y", "sim.dt", "--metric", "settling_time_s"],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert plotted.returncode == 0, plotted.stderr
-    assert Path(plotted.stdout.strip()).is_file()
+    assert "9 runs" in stderr and "about" in stderr  # the count and the estimate come first
+    argv = ["sweep", "--plot", str(out), "--x", "controller.sigma", "--y", "sim.dt"]
+    assert main([*argv, "--metric", "settling_time_s"]) == 0
+    assert Path(capsys.readouterr().out.strip()).is_file()
+    assert main([*argv, "--metric", "rms"]) == 2
+    assert "did you mean 'rms_N'?" in capsys.readouterr().err
 
-    # Ctrl-C while the runs go: the finished rows are saved, --resume does the rest
-    slow = tmp_path / "slow"
-    spec.write_text(  # 8 tasks (one per period) of two 200k-tick runs, ~1 s each
-        'base = "paper"\ncontrollers = ["AAC"]\n[set]\n"sim.duration" = 20.0\n'
-        '"sim.steady_window" = 1.0\n[axes]\n"sim.dt" = {lin = [1e-4, 1.7e-4], n = 8}\n'
+
+def test_ctrl_c_on_the_command_line_keeps_the_finished_rows_and_resume_does_the_rest(tmp_path):
+    spec = tmp_path / "slow.toml"
+    spec.write_text(  # 6 tasks (one per period) of two 100k-tick runs, about 0.5 s each
+        'base = "paper"\ncontrollers = ["AAC"]\n[set]\n"sim.duration" = 10.0\n'
+        '"sim.steady_window" = 1.0\n[axes]\n"sim.dt" = {lin = [1e-4, 1.5e-4], n = 6}\n'
         '"controller.sigma" = [0.001, 0.002]\n'
     )
-    process = subprocess.Popen(
-        [*command, "--out", str(slow), "--engine", "scalar", "--no-maps"],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    out = tmp_path / "slow"
+    args = [str(spec), "--workers", "1", "--out", str(out), "--engine", "scalar", "--no-maps"]
+    process = _cli(args)
     deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and not list((slow / "parts").glob("*.parquet")):
-        time.sleep(0.1)
+    while time.monotonic() < deadline and not list((out / "parts").glob("*.parquet")):
+        time.sleep(0.05)
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err
     assert "--resume" in err.splitlines()[-1]
-    saved = read_results(slow).num_rows
-    assert 2 <= saved < 16
-    resumed = subprocess.run(
-        [*command, "--out", str(slow), "--resume", "--json", "--no-maps", "--engine", "scalar"],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert resumed.returncode == 0, resumed.stderr
-    assert json.loads(resumed.stdout)["skipped"] == saved
-    assert read_results(slow).num_rows == 16
+    saved = read_results(out).num_rows
+    assert 2 <= saved < 12
+    resumed = _cli([*args, "--resume", "--json"])
+    stdout, stderr = resumed.communicate(timeout=120)
+    assert resumed.returncode == 0, stderr
+    assert json.loads(stdout)["skipped"] == saved
+    assert read_results(out).num_rows == 12

@@ -619,6 +619,7 @@ def _run_group(
     unit_m = bool(np.all(m == 1.0))
     any_gap = bool(np.any(gap != 0.0))
     ideal = bool(np.all(lag == 1.0))
+    step = np.float64(dt)  # a NumPy scalar is a faster ufunc operand than a float here
     ring_size = int(delay.max()) + 1
     delayed = ring_size > 1
 
@@ -660,7 +661,7 @@ def _run_group(
         scaled = isinstance(k_e, _Scaled)
         if scaled:
             ke = np.empty(present)
-            k_mean, k_amp, k_s = k_e.mean, k_e.amp, k_e.s.tolist()
+            k_mean, k_amp, k_s = k_e.mean, k_e.amp, k_e.s  # NumPy scalars: faster operands
         # a signal shared by every run is taken as a scalar, one per tick
         x_rows, x_each = _per_tick(x_e)
         s_rows, s_each = _per_tick(setpoint)
@@ -711,9 +712,9 @@ def _run_group(
             if not unit_m:
                 np.divide(u, m, out=u)
             # semi-implicit Euler: e_dot += dt*e_dd (= e_dot - dt*w), e += dt*e_dot
-            np.multiply(u, dt, out=u)
+            np.multiply(u, step, out=u)
             np.subtract(e_dot, u, out=e_dot)
-            np.multiply(e_dot, dt, out=tmp)
+            np.multiply(e_dot, step, out=tmp)
             np.add(e, tmp, out=E[j])
             e = E[j]
             # servo: x_cmd = x_d + e, through the delay, then the lag
@@ -855,8 +856,13 @@ def _block_metrics(
     any_out = (above > limit) | (-below > limit)
     if any_out.any():
         columns = np.flatnonzero(any_out)
-        outside = np.abs(F[:, columns] - target[columns][None, :]) > limit[columns][None, :]
-        last_out[ids[columns]] = i0 + nb - 1 - np.argmax(outside[::-1], axis=0)
+        # runs still outside at the block's last tick (never settling ones): no search
+        at_end = np.abs(F[nb - 1, columns] - target[columns]) > limit[columns]
+        last_out[ids[columns[at_end]]] = i0 + nb - 1
+        columns = columns[~at_end]
+        if columns.size:
+            outside = np.abs(F[:, columns] - target[columns][None, :]) > limit[columns][None, :]
+            last_out[ids[columns]] = i0 + nb - 1 - np.argmax(outside[::-1], axis=0)
     # steady window: ticks >= window_start (band and RMS)
     starts = window_start[ids]
     if i0 >= starts.max():  # the whole block is in every run's window

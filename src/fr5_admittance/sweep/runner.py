@@ -34,7 +34,7 @@ __all__ = ["DEFAULT_RETRIES", "SweepProgress", "SweepReport", "run_sweep", "star
 #: Times a task that raised is tried again (a worker lost is rescheduled besides).
 DEFAULT_RETRIES = 2
 #: Seconds to wait for a scheduler given by address.
-CONNECT_TIMEOUT = 20.0
+CONNECT_TIMEOUT = 10.0
 #: Statuses of runs that did not run (their row says why).
 REFUSED = ("rejected", "unstable")
 
@@ -275,7 +275,7 @@ def run_sweep(
         + f"; to run: {estimate.describe()}"
     )
     if not pending:
-        table.merge()
+        table.close()
         report.statuses = {}
         report.seconds = time.perf_counter() - started
         return report
@@ -286,6 +286,7 @@ def run_sweep(
         if own:
             client, cluster = start_client(workers, scheduler)
         report.workers = _check_workers(client, say)
+        table.open()
         bar = SweepProgress(len(pending), enabled=progress)  # its clock starts here
         futures, members = _submit(
             client, spec, pending, engine, retries, chunk_runs, report.workers
@@ -331,7 +332,7 @@ def run_sweep(
             _close(client, cluster)
     bar.close()
     with DeferredInterrupt():
-        table.merge()
+        table.close()
     report.seconds = time.perf_counter() - started
     return report
 

@@ -242,13 +242,21 @@ class ResultsTable:
                     + ", ...): --resume continues the same spec only; choose another --out"
                 )
             self.done = set(held.column("run_id").to_pylist())
-        self.folder.mkdir(parents=True, exist_ok=True)
-        self._parts_dir.mkdir(exist_ok=True)
-        text = json.dumps(_meta(spec, self.columns), indent=2, allow_nan=False) + "\n"
-        atomic_write(self.folder / META_FILE, lambda f: f.write(text), text=True)
+        self._meta = _meta(spec, self.columns)
+        self._opened = False
         self._written = 0
         self._since_merge = 0
         self._stamp = f"{os.getpid()}-{int(time.time() * 1000)}"
+
+    def open(self) -> None:
+        """Create the folder and write ``sweep.json`` (the first write does it if not done)."""
+        if self._opened:
+            return
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self._parts_dir.mkdir(exist_ok=True)
+        text = json.dumps(self._meta, indent=2, allow_nan=False) + "\n"
+        atomic_write(self.folder / META_FILE, lambda f: f.write(text), text=True)
+        self._opened = True
 
     def add(self, rows: list[dict[str, Any]]) -> Path | None:
         """Write the rows of one finished task as a part file now; return its path."""
@@ -256,6 +264,7 @@ class ResultsTable:
             return None
         import pyarrow.parquet as pq
 
+        self.open()
         table = rows_of(rows, self.columns)
         path = self._parts_dir / f"part-{self._stamp}-{self._written:06d}.parquet"
         atomic_write(path, lambda f: pq.write_table(table, f))
@@ -271,8 +280,8 @@ class ResultsTable:
         import pyarrow.parquet as pq
 
         parts = _parts(self.folder)
-        if not parts and self.path.is_file():
-            return self.path
+        if not parts:
+            return self.path if self.path.is_file() else None
         tables = [_read(self.path)] if self.path.is_file() else []
         tables += [_read(p) for p in parts]
         table = _combine(tables)
@@ -283,3 +292,14 @@ class ResultsTable:
         for part in parts:
             part.unlink(missing_ok=True)
         return self.path
+
+    def close(self) -> Path | None:
+        """Merge the parts, then remove the parts folder if nothing is left in it."""
+        path = self.merge()
+        if not self._opened:
+            return path
+        try:
+            self._parts_dir.rmdir()
+        except OSError:  # not empty (another process's parts) or gone
+            pass
+        return path

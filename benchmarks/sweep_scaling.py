@@ -1,0 +1,212 @@
+"""How sweeps scale: 2 workers against 1, Dask's cost per run, the 1-D batch engine's speed.
+
+Three measurements, printed as a table and (``--json``) one JSON object:
+
+1. Parallel efficiency: the same 40-run whole-arm sweep (``fr5-experiment``, the paper's
+   polishing experiment, ~1-1.5 s a run: 10 noise seeds x AC, AAC, TD+AAC, TD+AC) on a local
+   cluster of 1 worker, then of 2; efficiency = T1 / (2 T2), target >= 0.8. The clusters are
+   started and every worker has loaded the robot (a warm-up run) before the clock starts;
+   the clock covers what ``run_sweep`` does: plan, estimate, submit, collect, write Parquet.
+2. Scheduling overhead per run: of that 2-worker sweep, ``(2 T2 - sum of the runs' own wall
+   times) / runs`` (what a run costs beyond itself: Dask, transfer, the table), and the
+   round trip of an empty task through ``client.map`` / ``as_completed`` (500 tasks).
+3. The 1-D batch engine against the scalar loop (``paper1d.simulate``), per run, CPU time:
+   4096 runs of 5000 ticks (1 ms, 5 s) of each controller on the plane and the sine, against
+   40 of the same runs one by one; target >= 50x.
+
+    PYTHONPATH=src .venv/bin/python benchmarks/sweep_scaling.py [--json] [--runs 40]
+
+The machine is shared: run it when it is quiet, and read the efficiency with that in mind
+(another process on one of the 2 cores takes the second worker's time, not the first's).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _cluster(workers: int):
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=":0",
+        silence_logs=logging.ERROR,
+    )
+    return Client(cluster), cluster
+
+
+def _warm(client) -> None:
+    """Every worker loads the robot and runs a few ticks (imports, URDF, first QP)."""
+    from fr5_admittance.runs import run_scenario
+
+    def warm():
+        run_scenario(
+            "fr5-experiment",
+            "AC",
+            None,
+            {"path.length": 0.01, "path.dwell": 0.1, "sim.steady_window": 0.1},
+        )
+        return os.getpid()
+
+    client.run(warm)
+
+
+def arm_spec(runs: int):
+    from fr5_admittance.sweep.spec import parse_spec
+
+    controllers = ["AC", "AAC", "TD+AAC", "TD+AC"]
+    seeds = max(1, runs // len(controllers))
+    return parse_spec(
+        {
+            "base": "fr5-experiment",
+            "controllers": controllers,
+            "axes": {"sim.seed": list(range(1, seeds + 1))},
+        },
+        "benchmark-arm",
+    )
+
+
+def sweep_seconds(spec, workers: int, folder: Path) -> tuple[float, list[dict]]:
+    from fr5_admittance.sweep.runner import run_sweep
+    from fr5_admittance.sweep.table import read_results
+
+    client, cluster = _cluster(workers)
+    try:
+        _warm(client)
+        start = time.perf_counter()
+        run_sweep(spec, folder, client=client, progress=False, say=lambda _: None)
+        seconds = time.perf_counter() - start
+    finally:
+        client.close()
+        cluster.close()
+    return seconds, read_results(folder).to_pylist()
+
+
+def empty_task_seconds(tasks: int = 500) -> float:
+    from distributed import as_completed
+
+    client, cluster = _cluster(2)
+    try:
+        client.run(lambda: None)
+        start = time.perf_counter()
+        futures = client.map(lambda i: i, range(tasks), pure=False)
+        for future in as_completed(futures):
+            future.result()
+        return (time.perf_counter() - start) / tasks
+    finally:
+        client.close()
+        cluster.close()
+
+
+def batch_speed(batch_runs: int = 4096, scalar_runs: int = 40) -> list[dict]:
+    from fr5_admittance.commands.paper import settings_schema
+    from fr5_admittance.config import scenario_path
+    from fr5_admittance.sweep.batch1d import batch_run, paper_case, paper_keys, scalar_run
+
+    schema = settings_schema()
+    keys = paper_keys(schema)
+    base = dict(schema.load(scenario_path("paper")))
+    base.update({keys["dt"]: 1e-3, keys["duration"]: 5.0, keys["steady_window"]: 2.0})
+    rng = np.random.default_rng(0)
+    rows = []
+    for surface in ("plane", "sine"):
+        for kind in ("AC", "AAC", "TD+AAC"):
+            cases = []
+            for _ in range(batch_runs):
+                s = dict(base)
+                s[keys["stiffness"]] = float(10 ** rng.uniform(3, 5))
+                s[keys["sigma"]] = float(rng.uniform(0.001, 0.1))
+                cases.append(paper_case(s, kind, surface, allow_unstable=True, keys=keys))
+            ticks = cases[0].ticks
+            start = time.process_time()
+            batch_run(cases)
+            batch = (time.process_time() - start) / len(cases)
+            start = time.process_time()
+            for case in cases[:scalar_runs]:
+                scalar_run(case)
+            scalar = (time.process_time() - start) / scalar_runs
+            rows.append(
+                {
+                    "surface": surface,
+                    "controller": kind,
+                    "ticks": ticks,
+                    "batch_runs": len(cases),
+                    "batch_s_per_run": batch,
+                    "batch_ns_per_run_tick": batch / ticks * 1e9,
+                    "scalar_s_per_run": scalar,
+                    "scalar_us_per_tick": scalar / ticks * 1e6,
+                    "speedup": scalar / batch,
+                }
+            )
+    return rows
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--runs", type=int, default=40, help="runs of the arm sweep")
+    parser.add_argument("--skip-arm", action="store_true", help="only the 1-D engine")
+    args = parser.parse_args()
+    result: dict = {"cpus": os.cpu_count(), "load_average": os.getloadavg()}
+    if not args.skip_arm:
+        spec = arm_spec(args.runs)
+        with tempfile.TemporaryDirectory() as tmp:
+            t1, rows1 = sweep_seconds(spec, 1, Path(tmp) / "one")
+            t2, rows2 = sweep_seconds(spec, 2, Path(tmp) / "two")
+        own = sum(r["wall_s"] for r in rows2)
+        result["arm"] = {
+            "runs": len(rows2),
+            "statuses": sorted({r["status"] for r in rows2}),
+            "run_wall_s_median": float(np.median([r["wall_s"] for r in rows2])),
+            "run_wall_s_min": float(min(r["wall_s"] for r in rows2)),
+            "one_worker_s": t1,
+            "two_workers_s": t2,
+            "speedup": t1 / t2,
+            "efficiency": t1 / (2.0 * t2),
+            "overhead_per_run_s": (2.0 * t2 - own) / len(rows2),
+        }
+        result["empty_task_s"] = empty_task_seconds()
+    result["batch_1d"] = batch_speed()
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    print(f"cpus {result['cpus']}, load average {result['load_average']}")
+    if "arm" in result:
+        a = result["arm"]
+        print(
+            f"arm sweep, {a['runs']} runs (median {a['run_wall_s_median']:.2f} s, min "
+            f"{a['run_wall_s_min']:.2f} s a run; statuses {', '.join(a['statuses'])}):"
+        )
+        print(
+            f"  1 worker {a['one_worker_s']:.1f} s, 2 workers {a['two_workers_s']:.1f} s: "
+            f"speedup {a['speedup']:.2f}, parallel efficiency {a['efficiency']:.2f} (target 0.8)"
+        )
+        print(
+            f"  overhead per run {a['overhead_per_run_s'] * 1e3:.1f} ms; an empty task's "
+            f"round trip {result['empty_task_s'] * 1e3:.2f} ms"
+        )
+    print("1-D batch engine against the scalar loop (CPU time per run):")
+    print("| surface | controller | ticks | batch [ns/run-tick] | scalar [us/tick] | speedup |")
+    print("|---|---|---|---|---|---|")
+    for r in result["batch_1d"]:
+        print(
+            f"| {r['surface']} | {r['controller']} | {r['ticks']} | "
+            f"{r['batch_ns_per_run_tick']:.0f} | {r['scalar_us_per_tick']:.2f} | "
+            f"{r['speedup']:.0f}x |"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
