@@ -647,6 +647,9 @@ def _run_group(
     u = np.empty(n)
     depth = np.empty(n)
     cmd = np.empty(n)
+    # the ufuncs, with the output as a positional argument: NumPy parses ``out=`` slowly, and
+    # these calls are most of the loop's cost
+    add, subtract, multiply, divide = np.add, np.subtract, np.multiply, np.divide
     # block buffers, reused: forces, corrections, scratch (first touch of fresh pages is slow)
     f_buffer = np.empty((per_block, n))
     e_buffer = np.empty((per_block, n))
@@ -676,8 +679,8 @@ def _run_group(
             i = i0 + j
             xe_j = x_rows[j] if x_each else x_rows
             if scaled:  # k_e = mean + amp * sin(...)
-                np.multiply(k_amp, k_s[j], out=ke)
-                np.add(k_mean, ke, out=ke)
+                multiply(k_amp, k_s[j], ke)
+                add(k_mean, ke, ke)
                 ke_j = ke
             else:
                 ke_j = k_rows[j] if k_each else k_rows
@@ -685,51 +688,51 @@ def _run_group(
             if record:
                 X[j] = x
             # contact: f = k_e * depth if depth > 0 else 0
-            np.subtract(xe_j, x, out=depth)
+            subtract(xe_j, x, depth)
             np.maximum(depth, zeros, out=depth)
             f = F[j]
-            np.multiply(ke_j, depth, out=f)
+            multiply(ke_j, depth, f)
             # AAC: phi += sigma * err_prev / b, then err_prev = F_d - F
             if adaptive:
-                np.multiply(sigma, err, out=tmp)
-                np.divide(tmp, b, out=tmp)
-                np.add(phi, tmp, out=phi)
-            np.subtract(sp_j, f, out=err)
+                multiply(sigma, err, tmp)
+                divide(tmp, b, tmp)
+                add(phi, tmp, phi)
+            subtract(sp_j, f, err)
             # drive = F - F_d - b*phi and e_dd = (drive - b*e_dot - k*e)/m, computed negated:
             # w = ((F_d - F) + b*phi) + b*e_dot (+ k*e) (/ m) = -e_dd to the last bit, since
             # a - b = -(b - a) and (-a) - b = -(a + b) in floating point
-            if adaptive:
-                np.multiply(b, phi, out=tmp)
-                np.add(err, tmp, out=u)
-                np.multiply(b, e_dot, out=tmp)
-                np.add(u, tmp, out=u)
+            if adaptive:  # (x + y = y + x and x * y = y * x exactly: in place where it can)
+                multiply(phi, b, u)
+                add(u, err, u)
+                multiply(b, e_dot, tmp)
+                add(u, tmp, u)
             else:
-                np.multiply(b, e_dot, out=tmp)
-                np.add(err, tmp, out=u)
+                multiply(e_dot, b, u)
+                add(u, err, u)
             if any_k:
-                np.multiply(k, e, out=tmp)
-                np.add(u, tmp, out=u)
+                multiply(k, e, tmp)
+                add(u, tmp, u)
             if not unit_m:
-                np.divide(u, m, out=u)
+                divide(u, m, u)
             # semi-implicit Euler: e_dot += dt*e_dd (= e_dot - dt*w), e += dt*e_dot
-            np.multiply(u, step, out=u)
-            np.subtract(e_dot, u, out=e_dot)
-            np.multiply(e_dot, step, out=tmp)
-            np.add(e, tmp, out=E[j])
+            multiply(u, step, u)
+            subtract(e_dot, u, e_dot)
+            multiply(e_dot, step, tmp)
+            add(e, tmp, E[j])
             e = E[j]
             # servo: x_cmd = x_d + e, through the delay, then the lag
             if any_gap:
-                np.add(gap, e, out=cmd)
+                add(gap, e, cmd)
                 command = cmd
             else:
                 command = e
             if delayed:
                 ring[i % ring_size] = command
                 command = ring[(i - delay) % ring_size, cols]
-            np.subtract(command, x, out=tmp)
+            subtract(command, x, tmp)
             if not ideal:
-                np.multiply(lag, tmp, out=tmp)
-            np.add(x, tmp, out=x)
+                multiply(lag, tmp, tmp)
+            add(x, tmp, x)
         e = E[nb - 1].copy()
 
         # runs whose correction ran away stop after that tick, as the scalar loop does

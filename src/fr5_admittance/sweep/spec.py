@@ -209,9 +209,7 @@ def _flatten_settings(table: Mapping[str, Any], prefix: str = "", axes: bool = F
     flat: dict[str, Any] = {}
     for name, value in table.items():
         key = f"{prefix}{name}"
-        is_range = (
-            axes and any(k in value for k in _RANGE_KEYS) if isinstance(value, Mapping) else False
-        )
+        is_range = axes and isinstance(value, Mapping) and any(k in value for k in _RANGE_KEYS)
         if isinstance(value, Mapping) and not is_range:
             flat.update(_flatten_settings(value, key + ".", axes))
         else:
