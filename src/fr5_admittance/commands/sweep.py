@@ -28,7 +28,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..errors import ConfigError
+from ..errors import ConfigError, Fr5AdmittanceError
 
 __all__ = ["DEFAULT_OUT", "register"]
 
@@ -112,7 +112,10 @@ def _main(args: argparse.Namespace) -> int:
     if not args.no_maps:
         from ..sweep.maps import write_maps
 
-        maps = [str(p) for p in write_maps(out)]
+        try:
+            maps = [str(p) for p in write_maps(out)]
+        except Fr5AdmittanceError as error:  # the sweep is done: its maps are extra
+            print(f"warning: no maps: {error}", file=sys.stderr)
     if args.json:
         print(json.dumps({**report.as_dict(), "maps": maps}))
     else:

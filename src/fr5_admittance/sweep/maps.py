@@ -398,13 +398,14 @@ def write_maps(
     metrics: Sequence[str] = MAP_METRICS,
     agg: str = "max",
 ) -> list[Path]:
-    """Draw ``folder/maps/METRIC.png`` for each metric over two axes (the first two by default).
+    """Draw ``folder/maps/METRIC.png`` for each metric over two axes.
 
-    Returns the files written (none for a sweep of fewer than two axes).
+    The axes default to the first two number axes of the sweep. Returns the files written
+    (none for a sweep of fewer than two number axes).
     """
     folder = Path(folder)
     meta = read_meta(folder) or {}
-    axes = [a["key"] for a in meta.get("axes", [])]
+    axes = [a["key"] for a in meta.get("axes", []) if a.get("kind", "float") in ("float", "int")]
     if x is None or y is None:
         if len(axes) < 2:
             return []
