@@ -83,7 +83,7 @@ def test_the_batch_engine_equals_the_scalar_loop_on_100_random_runs():
 def test_batch_rows_equal_scalar_rows_but_for_the_timing():
     cases = _random_cases(12, seed=5)
     scalar = [scalar_row(c) for c in cases]
-    batch = batch_rows(cases)
+    batch = batch_rows(cases)  # groups this small run on the scalar loop: the same rows
     for s, b in zip(scalar, batch, strict=True):
         for key in s:
             if key == "ticks_per_s":
@@ -97,12 +97,16 @@ def test_batch_rows_equal_scalar_rows_but_for_the_timing():
 
 def test_chunks_of_one_period_and_mixed_chunks_agree():
     cases = _random_cases(16, seed=9)
-    together = batch_run(cases)
-    alone = [batch_run([c])[0] for c in cases]
-    for a, t in zip(alone, together, strict=True):
-        assert a.ticks == t.ticks and a.peak == t.peak and a.band == t.band
-        assert a.settling == t.settling and a.rise == t.rise
-        assert (a.rms is None and t.rms is None) or a.rms == pytest.approx(t.rms, rel=1e-12)
+    together = batch_run(cases, scalar_below=0)  # on arrays, however small the groups
+    alone = [batch_run([c], scalar_below=0)[0] for c in cases]
+    scalar = batch_run(cases)  # groups of one or two: the scalar loop
+    for a, t, s in zip(alone, together, scalar, strict=True):
+        for other in (t, s):
+            assert a.ticks == other.ticks and a.peak == other.peak and a.band == other.band
+            assert a.settling == other.settling and a.rise == other.rise
+            assert (a.rms is None and other.rms is None) or a.rms == pytest.approx(
+                other.rms, rel=1e-12
+            )
 
 
 def test_a_10000_run_map_is_a_few_seconds_not_minutes():

@@ -41,6 +41,7 @@ from ..sim.paper1d import CONTROLLERS, DIVERGENCE_DISTANCE, SETTING_KEYS, Servo,
 
 __all__ = [
     "PAPER_ROLES",
+    "SCALAR_BELOW",
     "BatchResult",
     "PaperCase",
     "batch_rows",
@@ -83,6 +84,9 @@ _STIFFNESS_SAMPLES = 201
 #: Ticks per block of the batch loop: the force-independent signals and the metrics are
 #: computed a block at a time; a block holds about this many run-ticks.
 _BLOCK_ELEMENTS = 1 << 18
+#: Groups (one period and length) of fewer runs than this run on the scalar loop: a tick on
+#: arrays costs ~30 us whatever their size, a scalar tick 1.5-3 us.
+SCALAR_BELOW = 12
 #: Distinct TD parameter sets stepped one by one in plain floats (the exact scalar TD);
 #: beyond this many they are stepped on arrays.
 _SCALAR_TDS = 16
@@ -368,8 +372,11 @@ class BatchResult:
     x: np.ndarray | None = None
 
 
-def scalar_run(case: PaperCase) -> BatchResult:
-    """Run one case with :func:`paper1d.simulate` and :func:`force_metrics` (the reference)."""
+def scalar_run(case: PaperCase, keep: bool = True) -> BatchResult:
+    """Run one case with :func:`paper1d.simulate` and :func:`force_metrics` (the reference).
+
+    ``keep`` keeps the histories in the result.
+    """
     surface, stiffness, servo = case.objects()
     result = paper1d.simulate(
         case.controller(),
@@ -387,11 +394,9 @@ def scalar_run(case: PaperCase) -> BatchResult:
         diverged_at=result.diverged_at,
         e_limit=e_limit,
         peak=float(np.max(result.force)),
-        force=result.force,
-        setpoint=result.setpoint,
-        e=result.e,
-        x=result.x,
     )
+    if keep:
+        out.force, out.setpoint, out.e, out.x = result.force, result.setpoint, result.e, result.x
     if result.diverged_at is None:
         m = force_metrics(result.t, result.force, case.f_d, case.window)
         out.overshoot, out.band, out.rms = m.overshoot, m.steady_state_band, m.rms
@@ -567,22 +572,33 @@ class _Scaled:
 
 
 def batch_run(
-    cases: Sequence[PaperCase], record: bool = False, block_ticks: int | None = None
+    cases: Sequence[PaperCase],
+    record: bool = False,
+    block_ticks: int | None = None,
+    scalar_below: int = SCALAR_BELOW,
 ) -> list[BatchResult]:
     """Run every case on arrays; return one :class:`BatchResult` per case, in order.
 
     Args:
         cases: checked cases (:func:`paper_case`); any mix of periods, controllers, surfaces.
         record: keep each run's histories (force, setpoint, e, x), as the scalar loop does.
-        block_ticks: ticks per block (default: about ``2^20`` run-ticks a block).
+        block_ticks: ticks per block (default: about ``2^18`` run-ticks a block).
+        scalar_below: groups of fewer runs go to the scalar loop (the same results, sooner);
+            recording always uses the arrays.
     """
     results: list[BatchResult | None] = [None] * len(cases)
     groups: dict[tuple, list[int]] = {}
     for i, case in enumerate(cases):
-        groups.setdefault((case.dt, case.ticks, case.kind != "AC"), []).append(i)
+        groups.setdefault((case.dt, case.ticks), []).append(i)
     with np.errstate(all="ignore"):  # runs that diverge overflow before they are dropped
-        for (dt, ticks, adaptive), members in groups.items():
+        for (dt, ticks), members in groups.items():
+            if len(members) < scalar_below and not record:
+                for i in members:  # a few runs: the scalar loop is faster than the arrays
+                    results[i] = scalar_run(cases[i], keep=False)
+                continue
             chunk = [cases[i] for i in members]
+            # AC is AAC with sigma = 0 to the last bit (phi stays 0): one group for both
+            adaptive = any(case.kind != "AC" for case in chunk)
             for i, result in zip(
                 members, _run_group(chunk, dt, ticks, adaptive, record, block_ticks), strict=True
             ):

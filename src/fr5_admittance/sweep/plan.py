@@ -38,11 +38,11 @@ ARM_SETUP_SECONDS = 0.4
 #: Seconds one tick of the scalar 1-D loop takes, about (measured 1.5-4 us).
 SCALAR_TICK_SECONDS = 3e-6
 #: Seconds one tick of a 1-D batch chunk costs whatever its size, and per run in it, about
-#: (measured ~25 us and ~40-60 ns on a 2-core machine).
-BATCH_TICK_SECONDS = 3e-5
+#: (measured 25-40 us and 30-60 ns on a shared 2-core machine).
+BATCH_TICK_SECONDS = 4e-5
 BATCH_RUN_TICK_SECONDS = 6e-8
-#: Seconds a Dask cluster of local processes takes to start, about.
-CLUSTER_START_SECONDS = 3.0
+#: Seconds a Dask cluster of local processes takes to start and import the package, about.
+CLUSTER_START_SECONDS = 5.0
 #: Whole-arm runs whose size is estimated from their settings (spread over the sweep).
 ESTIMATE_SAMPLES = 12
 
@@ -140,7 +140,7 @@ def paper_chunks(spec: Spec, runs: list[Run], workers: int, largest: int = 4096)
     for run in runs:
         dt = run.settings[keys["dt"]]
         ticks = int(round(run.settings[keys["duration"]] / dt))
-        groups.setdefault((dt, ticks, run.controller != "AC"), []).append(run)
+        groups.setdefault((dt, ticks), []).append(run)
     size = max(64, min(largest, math.ceil(len(runs) / max(1, 4 * workers))))
     chunks = []
     for members in groups.values():
@@ -211,11 +211,16 @@ def estimate_sweep(
         return SweepEstimate(len(runs), seconds, how)
     work = 0.0
     ticks_total = 0
+    from .batch1d import SCALAR_BELOW
+
     for chunk in paper_chunks(spec, runs, workers):
         first = chunk[0].settings
         ticks = round(first[keys["duration"]] / first[keys["dt"]])
         ticks_total += ticks * len(chunk)
-        work += ticks * (BATCH_TICK_SECONDS + len(chunk) * BATCH_RUN_TICK_SECONDS)
+        if len(chunk) < SCALAR_BELOW:  # the batch engine runs so few one by one
+            work += ticks * len(chunk) * SCALAR_TICK_SECONDS
+        else:
+            work += ticks * (BATCH_TICK_SECONDS + len(chunk) * BATCH_RUN_TICK_SECONDS)
     seconds = work / workers + CLUSTER_START_SECONDS
     how = f"{ticks_total:.3g} run-ticks of the 1-D batch engine on {workers} workers"
     return SweepEstimate(len(runs), seconds, how)
