@@ -8,8 +8,11 @@ Three measurements, printed as a table and (``--json``) one JSON object:
    started and every worker has loaded the robot (a warm-up run) before the clock starts;
    the clock covers what ``run_sweep`` does: plan, estimate, submit, collect, write Parquet.
 2. Scheduling overhead per run: of that 2-worker sweep, ``(2 T2 - sum of the runs' own wall
-   times) / runs`` (what a run costs beyond itself: Dask, transfer, the table), and the
-   round trip of an empty task through ``client.map`` / ``as_completed`` (500 tasks).
+   times) / runs`` (what a run costs beyond itself: Dask, transfer, the table), the share of
+   the workers' time spent inside runs (1 and 2 workers; the rest is the sweep machinery and
+   idle workers), and the round trip of an empty task through ``client.map`` /
+   ``as_completed`` (500 tasks). A run slower beside another worker than alone means the two
+   workers compete for the machine (other jobs, memory bandwidth), not for the sweep.
 3. The 1-D batch engine against the scalar loop (``paper1d.simulate``), per run, CPU time:
    4096 runs of 5000 ticks (1 ms, 5 s) of each controller on the plane and the sine, against
    40 of the same runs one by one; target >= 50x.
@@ -157,6 +160,7 @@ def main() -> int:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--runs", type=int, default=40, help="runs of the arm sweep")
     parser.add_argument("--skip-arm", action="store_true", help="only the 1-D engine")
+    parser.add_argument("--skip-1d", action="store_true", help="only the arm sweeps")
     args = parser.parse_args()
     result: dict = {"cpus": os.cpu_count(), "load_average": os.getloadavg()}
     if not args.skip_arm:
@@ -164,20 +168,25 @@ def main() -> int:
         with tempfile.TemporaryDirectory() as tmp:
             t1, rows1 = sweep_seconds(spec, 1, Path(tmp) / "one")
             t2, rows2 = sweep_seconds(spec, 2, Path(tmp) / "two")
+        own1 = sum(r["wall_s"] for r in rows1)
         own = sum(r["wall_s"] for r in rows2)
         result["arm"] = {
             "runs": len(rows2),
             "statuses": sorted({r["status"] for r in rows2}),
+            "run_wall_s_median_one_worker": float(np.median([r["wall_s"] for r in rows1])),
             "run_wall_s_median": float(np.median([r["wall_s"] for r in rows2])),
             "run_wall_s_min": float(min(r["wall_s"] for r in rows2)),
             "one_worker_s": t1,
             "two_workers_s": t2,
             "speedup": t1 / t2,
             "efficiency": t1 / (2.0 * t2),
+            # the share of the workers' time spent in runs: what the sweep machinery leaves
+            "busy_one_worker": own1 / t1,
+            "busy_two_workers": own / (2.0 * t2),
             "overhead_per_run_s": (2.0 * t2 - own) / len(rows2),
         }
         result["empty_task_s"] = empty_task_seconds()
-    result["batch_1d"] = batch_speed()
+    result["batch_1d"] = [] if args.skip_1d else batch_speed()
     if args.json:
         print(json.dumps(result, indent=2))
         return 0
@@ -193,9 +202,16 @@ def main() -> int:
             f"speedup {a['speedup']:.2f}, parallel efficiency {a['efficiency']:.2f} (target 0.8)"
         )
         print(
+            f"  median run {a['run_wall_s_median_one_worker']:.2f} s alone, "
+            f"{a['run_wall_s_median']:.2f} s beside the other worker; workers busy in runs "
+            f"{a['busy_one_worker']:.1%} / {a['busy_two_workers']:.1%} of the sweep's time"
+        )
+        print(
             f"  overhead per run {a['overhead_per_run_s'] * 1e3:.1f} ms; an empty task's "
             f"round trip {result['empty_task_s'] * 1e3:.2f} ms"
         )
+    if not result["batch_1d"]:
+        return 0
     print("1-D batch engine against the scalar loop (CPU time per run):")
     print("| surface | controller | ticks | batch [ns/run-tick] | scalar [us/tick] | speedup |")
     print("|---|---|---|---|---|---|")
