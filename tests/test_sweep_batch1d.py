@@ -1,28 +1,67 @@
-"""The 1-D batch engine equals the scalar loop (paper1d.simulate) run by run."""
+"""The 1-D batch engine equals the scalar loop (``paper.loop.simulate``) run by run, and a 1-D
+row equals the run of ``fr5-admittance paper``."""
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 import pytest
 
-from fr5_admittance.commands.paper import settings_schema
 from fr5_admittance.config import scenario_path
 from fr5_admittance.control import stability
 from fr5_admittance.errors import Fr5AdmittanceError, InvalidParameter, UnstableSettings
+from fr5_admittance.paper.settings import PAPER_SCHEMA
 from fr5_admittance.sweep.batch1d import (
     batch_rows,
     batch_run,
     loop_is_stable,
     paper_case,
-    paper_keys,
     scalar_row,
     scalar_run,
 )
 
-SCHEMA = settings_schema()
-KEYS = paper_keys(SCHEMA)
-BASE = dict(SCHEMA.load(scenario_path("paper")))
+BASE = dict(PAPER_SCHEMA.load(scenario_path("paper")))
 RTOL = 1e-9
+KINDS = ["AC", "AAC", "TD+AC", "TD+AAC"]
+
+
+def _random_settings(rng: np.random.Generator) -> tuple[dict, str, str]:
+    """One random 1-D run over every feature of the loop the batch engine steps."""
+    s = dict(BASE)
+    s["controller.m"] = float(rng.choice([1.0, 2.0]))
+    s["sim.dt"] = float(rng.choice([1e-4, 1e-3, 2e-3, 5e-3]))
+    s["sim.duration"] = float(rng.choice([0.5, 1.0, 1.5]))
+    s["sim.steady_window"] = 0.2
+    stiff = rng.random() < 0.3  # stiff contact at a slow rate: the sampled loop runs away
+    if stiff:
+        s["sim.dt"] = 5e-3
+    bound = s["sim.dt"] * s["controller.b"] / s["controller.m"]  # Routh: sigma < dt b / m
+    if rng.random() < 0.2:  # the rate-invariant gain instead of sigma
+        s["controller.ki"] = float(rng.uniform(0.01, 0.95)) * bound / s["sim.dt"]
+    else:
+        s["controller.sigma"] = float(rng.uniform(0.01, 0.95)) * bound
+    s["env.stiffness"] = float(10 ** rng.uniform(5, 6.5) if stiff else 10 ** rng.uniform(3, 6.3))
+    s["env.stiffness_amplitude"] = float(rng.choice([0.0, 200.0]))
+    s["env.stiffness_period"] = float(rng.choice([8.0, 0.7]))
+    s["env.damping"] = float(rng.choice([0.0, 0.0, 20.0]))
+    s["servo.delay_ticks"] = int(rng.integers(0, 5))
+    if rng.random() < 0.4:
+        s["servo.kind"], s["servo.tau"] = "lag", float(rng.choice([0.002, 0.01]))
+    else:  # an ideal servo ignores its tau
+        s["servo.kind"], s["servo.tau"] = "ideal", float(rng.choice([0.0, 0.01]))
+    s["sim.initial_gap"] = float(rng.choice([0.0, 0.001]))
+    s["controller.k"] = float(rng.choice([0.0, 0.0, 100.0]))
+    if rng.random() < 0.3:
+        s["td.r0_unit"], s["td.r0"] = "per_sample", float(rng.choice([0.01, 0.05]))
+    else:
+        s["td.r0"] = float(rng.choice([500.0, 2000.0]))
+    s["td.h0"] = float(rng.choice([0.0, 0.0, 0.01]))
+    s["setpoint.force"] = float(rng.choice([10.0, 50.0]))
+    s["surface.slope_rate"] = float(rng.choice([0.01, -0.02]))
+    s["surface.sine_amplitude"] = float(rng.choice([0.01, 0.002]))
+    s["surface.sine_period"] = float(rng.choice([2.0, 0.3]))
+    return s, str(rng.choice(KINDS)), str(rng.choice(["plane", "slope", "sine"]))
 
 
 def _random_cases(count: int, seed: int):
@@ -30,24 +69,9 @@ def _random_cases(count: int, seed: int):
     rng = np.random.default_rng(seed)
     cases = []
     while len(cases) < count:
-        s = dict(BASE)
-        s[KEYS["m"]] = float(rng.choice([1.0, 2.0]))
-        s[KEYS["dt"]] = float(rng.choice([1e-4, 1e-3, 2e-3, 5e-3]))
-        s[KEYS["duration"]] = float(rng.choice([0.5, 1.0, 1.5]))
-        s[KEYS["steady_window"]] = 0.2
-        s[KEYS["sigma"]] = float(rng.uniform(0.01, 0.95)) * s[KEYS["dt"]] * 125.0 / s[KEYS["m"]]
-        s[KEYS["stiffness"]] = float(10 ** rng.uniform(3, 6.3))
-        s[KEYS["stiffness_amplitude"]] = float(rng.choice([0.0, 200.0]))
-        s[KEYS["delay_ticks"]] = int(rng.integers(0, 5))
-        s[KEYS["servo_tau"]] = float(rng.choice([0.0, 0.01]))
-        s[KEYS["initial_gap"]] = float(rng.choice([0.0, 0.001]))
-        s[KEYS["k"]] = float(rng.choice([0.0, 0.0, 100.0]))
-        s[KEYS["r0"]] = float(rng.choice([500.0, 2000.0]))
-        s[KEYS["force"]] = float(rng.choice([10.0, 50.0]))
-        kind = str(rng.choice(["AC", "AAC", "TD+AAC"]))
-        surface = str(rng.choice(["plane", "slope", "sine"]))
+        s, kind, surface = _random_settings(rng)
         try:
-            cases.append(paper_case(s, kind, surface, allow_unstable=True, keys=KEYS))
+            cases.append(paper_case(s, kind, surface, allow_unstable=True))
         except Fr5AdmittanceError:
             continue
     return cases
@@ -63,36 +87,48 @@ def _close(got, want, what):
     assert np.all(np.abs(got - want) <= RTOL * scale), what
 
 
+METRICS = ("peak", "overshoot", "band", "rms", "settling", "rise", "diverged_at")
+TRUE_METRICS = ("peak_true", "overshoot_true", "band_true", "rms_true")
+
+
 def test_the_batch_engine_equals_the_scalar_loop_on_100_random_runs():
     cases = _random_cases(100, seed=2026)
     want = [scalar_run(c) for c in cases]
     got = batch_run(cases, record=True)
     diverged = sum(w.diverged_at is not None for w in want)
     assert 10 <= diverged <= 60  # both kinds of run are in the test
-    assert len({c.dt for c in cases}) == 4 and {c.kind for c in cases} == {"AC", "AAC", "TD+AAC"}
+    assert all(c.arrays for c in cases)  # every run went through the arrays
+    assert len({c.dt for c in cases}) == 4 and {c.kind for c in cases} == set(KINDS)
+    assert {c.ideal for c in cases} == {True, False} and {c.damping for c in cases} == {0, 20}
+    exact = 0
     for i, (g, w) in enumerate(zip(got, want, strict=True)):
         what = f"run {i}: {cases[i]}"
         assert g.ticks == w.ticks, what  # stopped at the same tick
         assert (g.diverged_at is None) == (w.diverged_at is None), what
-        for name in ("force", "setpoint", "e", "x"):
+        for name in ("force", "measured", "setpoint", "e", "x"):
             _close(getattr(g, name), getattr(w, name), f"{what}: {name}")
-        for name in ("peak", "overshoot", "band", "rms", "settling", "rise", "diverged_at"):
+        for name in METRICS + TRUE_METRICS:
             _close(getattr(g, name), getattr(w, name), f"{what}: {name}")
+        exact += all(np.array_equal(getattr(g, n), getattr(w, n)) for n in ("force", "e", "x"))
+    assert exact == len(cases)  # in practice to the last bit
 
 
 def test_batch_rows_equal_scalar_rows_but_for_the_timing():
     cases = _random_cases(12, seed=5)
     scalar = [scalar_row(c) for c in cases]
     batch = batch_rows(cases)  # groups this small run on the scalar loop: the same rows
-    for s, b in zip(scalar, batch, strict=True):
+    arrays = [dict(zip(r, r.values(), strict=True)) for r in batch_rows(cases * 12)[:12]]
+    for s, b, a in zip(scalar, batch, arrays, strict=True):
         for key in s:
             if key == "ticks_per_s":
                 continue
-            if isinstance(s[key], float):
-                assert b[key] == pytest.approx(s[key], rel=RTOL, abs=1e-12), key
-            else:
-                assert b[key] == s[key], key
-    assert {r["status"] for r in scalar} <= {"completed", "diverged"}
+            for other in (b, a):
+                if isinstance(s[key], float):
+                    assert other[key] == pytest.approx(s[key], rel=RTOL, abs=1e-12), key
+                else:
+                    assert other[key] == s[key], key
+    assert {r["status"] for r in scalar} == {"completed", "diverged"}
+    assert all(r["peak_true_N"] == r["peak_N"] for r in scalar)  # exact readings
 
 
 def test_chunks_of_one_period_and_mixed_chunks_agree():
@@ -109,20 +145,51 @@ def test_chunks_of_one_period_and_mixed_chunks_agree():
             )
 
 
-def test_a_10000_run_map_is_a_few_seconds_not_minutes():
-    import time
+def test_runs_with_a_sensor_model_or_another_controller_run_on_the_scalar_loop():
+    from fr5_admittance import register_controller
+    from fr5_admittance.control import AdmittanceController
+    from fr5_admittance.control.registry import CONTROLLERS
 
-    s = dict(BASE, **{KEYS["dt"]: 1e-3, KEYS["duration"]: 1.0, KEYS["steady_window"]: 0.5})
+    noisy = dict(BASE, **{"sim.duration": 0.3, "sim.steady_window": 0.1})
+    noisy.update({"sensor.noise_std": 0.5, "sensor.cutoff_hz": 50.0, "sim.seed": 3})
+    case = paper_case(noisy, "AAC", "sine", allow_unstable=True)
+    assert not case.arrays
+    other = dict(noisy, **{"sim.seed": 4})
+    cases = [case] * 13 + [paper_case(other, "AAC", "sine", allow_unstable=True)]
+    results = batch_run(cases)
+    want = scalar_run(case)
+    assert results[0].peak == want.peak and results[0].rms == want.rms
+    assert results[0].peak != results[-1].peak  # another seed, other noise
+    assert results[0].peak_true != results[0].peak  # the controller read the noisy force
+
+    class Stiff(AdmittanceController):
+        name = "STIFF"
+
+    register_controller(
+        "STIFF", lambda s, dt: Stiff(s["controller.m"], s["controller.b"], dt, 10.0)
+    )
+    try:
+        plain = dict(BASE, **{"sim.duration": 0.3, "sim.steady_window": 0.1})
+        custom = paper_case(plain, "STIFF", "plane")  # no stability check registered
+        assert not custom.arrays
+        got = batch_run([custom] * 12)[0]
+        assert got.peak == scalar_run(custom).peak
+    finally:
+        CONTROLLERS.unregister("STIFF")
+
+
+def test_a_10000_run_map_is_a_few_seconds_not_minutes():
+    s = dict(BASE, **{"sim.dt": 1e-3, "sim.duration": 1.0, "sim.steady_window": 0.5})
     cases = []
     for k in np.geomspace(1e3, 1e5, 100):
         for sigma in np.linspace(0.001, 0.1, 100):
-            run = dict(s, **{KEYS["stiffness"]: float(k), KEYS["sigma"]: float(sigma)})
-            cases.append(paper_case(run, "AAC", "plane", allow_unstable=True, keys=KEYS))
+            run = dict(s, **{"env.stiffness": float(k), "controller.sigma": float(sigma)})
+            cases.append(paper_case(run, "AAC", "plane", allow_unstable=True))
     start = time.process_time()
     results = batch_run(cases)
     seconds = time.process_time() - start
     assert len(results) == 10_000
-    # 1000 ticks a run: the scalar loop takes ~2-3 s per 1000 runs here, the batch well under
+    # 1000 ticks a run: the scalar loop takes ~3-5 s per 1000 runs here, the batch well under
     assert seconds < 15.0
 
 
@@ -144,20 +211,59 @@ def test_the_stability_verdict_equals_the_spectral_radius():
     assert checked > 250
 
 
-def test_cases_refuse_what_the_paper_loop_refuses():
-    with pytest.raises(InvalidParameter, match="controller.sigma"):  # above the Routh bound
-        paper_case(dict(BASE, **{KEYS["sigma"]: 0.5}), "AAC", "plane", keys=KEYS)
-    with pytest.raises(InvalidParameter, match=KEYS["steady_window"]):
-        paper_case(dict(BASE, **{KEYS["steady_window"]: 30.0}), "AAC", "plane", keys=KEYS)
-    with pytest.raises(UnstableSettings, match="unstable"):
-        paper_case(dict(BASE, **{KEYS["dt"]: 0.02, KEYS["sigma"]: 0.1}), "AAC", "plane", keys=KEYS)
-    with pytest.raises(InvalidParameter):
-        paper_case(BASE, "TD+AC", "plane", keys=KEYS)
-    case = paper_case(
-        dict(BASE, **{KEYS["dt"]: 0.02, KEYS["sigma"]: 0.1}),
-        "AAC",
-        "plane",
-        allow_unstable=True,
-        keys=KEYS,
+def test_cases_refuse_what_the_paper_command_refuses():
+    # sigma beyond the Routh bound: the stability check first (as `paper`), then the controller
+    with pytest.raises(UnstableSettings, match="controller.sigma"):
+        paper_case(dict(BASE, **{"controller.sigma": 0.5}), "AAC", "plane")
+    with pytest.raises(InvalidParameter, match="controller.sigma"):
+        paper_case(dict(BASE, **{"controller.sigma": 0.5}), "AAC", "plane", allow_unstable=True)
+    with pytest.raises(InvalidParameter, match="sim.steady_window"):
+        paper_case(dict(BASE, **{"sim.steady_window": 30.0}), "AAC", "plane")
+    with pytest.raises(InvalidParameter, match="servo.tau"):
+        paper_case(dict(BASE, **{"servo.kind": "lag"}), "AC", "plane")
+    with pytest.raises(InvalidParameter, match="surface.sine_period"):
+        paper_case(
+            dict(BASE, **{"sim.dt": 0.02, "surface.sine_period": 0.03}),
+            "AC",
+            "sine",
+            allow_unstable=True,
+        )
+    paper_case(  # a period the plane does not care about
+        dict(BASE, **{"sim.dt": 0.002, "surface.sine_period": 0.003}), "AC", "plane"
     )
-    assert case.dt == 0.02
+    unstable = dict(BASE, **{"sim.dt": 0.02, "controller.sigma": 0.1})
+    with pytest.raises(UnstableSettings, match="allow_unstable = true") as caught:
+        paper_case(unstable, "AAC", "plane", changed=("sim.dt",))
+    assert "sim.dt" in str(caught.value)  # the message names the setting at fault
+    assert paper_case(unstable, "AAC", "plane", allow_unstable=True).dt == 0.02
+    with pytest.raises(Fr5AdmittanceError, match="TD\\+ACC"):
+        paper_case(BASE, "TD+ACC", "plane")
+
+
+def test_a_1d_row_equals_the_run_of_the_paper_command():
+    from fr5_admittance.paper import reproduce
+
+    short = {"sim.duration": 1.5, "sim.steady_window": 0.5, "env.damping": 5.0}
+    settings = PAPER_SCHEMA.load(scenario_path("paper"), values=short)
+    rep = reproduce(settings)
+    cases = [
+        paper_case(dict(settings), run.controller, run.surface)
+        for run in rep.runs  # the reference runs at sim.dt
+    ]
+    rows = batch_rows(cases * 2)[: len(cases)]  # 18 runs of one period: on arrays
+    assert all(c.arrays for c in cases)
+    for run, row in zip(rep.runs, rows, strict=True):
+        m = run.metrics
+        assert row["status"] == "completed" and row["controller"] == run.controller
+        for key, value in (
+            ("peak_N", m.peak),
+            ("overshoot_N", m.overshoot),
+            ("steady_state_band_N", m.steady_state_band),
+            ("rms_N", m.rms),
+            ("settling_time_s", m.settling_time),
+            ("rise_time_s", m.rise_time),
+        ):
+            if value is None:
+                assert row[key] is None, key
+            else:
+                assert row[key] == pytest.approx(value, rel=RTOL, abs=1e-12), key

@@ -81,6 +81,7 @@ def test_runs_are_points_x_controllers_x_replicas_with_their_seeds():
     assert {r.seed for r in runs} == {1, 2}  # the base's sim.seed = 1, then 2
     assert all(r.overrides["sim.seed"] == r.seed == r.settings["sim.seed"] for r in runs)
     assert all(r.settings["controller.kind"] == r.controller for r in runs)
+    assert all(r.overrides["plant.kind"] == "kinematic" for r in runs)  # run alone the same
     assert len({r.run_id for r in runs}) == len(runs)
     given = plan_runs(_spec(axes=AXES, replicas=3, replica_seeds=[11, 5, 99]))
     assert sorted({r.seed for r in given}) == [5, 11, 99]
@@ -98,7 +99,7 @@ def test_a_run_hash_is_its_settings_content():
     assert plan_runs(unstable)[0].run_id != run.run_id
 
 
-def test_1d_runs_have_a_surface_and_no_seed():
+def test_1d_runs_have_a_surface_and_the_base_seed():
     spec = parse_spec(
         {
             "base": "paper",
@@ -111,6 +112,6 @@ def test_1d_runs_have_a_surface_and_no_seed():
     runs = plan_runs(spec)
     assert len(runs) == 2 * 2 * 3
     assert {r.surface for r in runs} == {"plane", "slope", "sine"}
-    assert {r.seed for r in runs} == {None}
+    assert {r.seed for r in runs} == {0}  # the paper's sim.seed (no sensor noise: unused)
     estimate = estimate_sweep(spec, runs, workers=2)
     assert estimate.runs == 12 and math.isfinite(estimate.seconds) and estimate.seconds > 0

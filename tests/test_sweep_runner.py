@@ -23,7 +23,7 @@ from fr5_admittance.runs import SUMMARY_KEYS, run_scenario  # noqa: E402
 from fr5_admittance.sweep.plan import plan_runs  # noqa: E402
 from fr5_admittance.sweep.runner import run_sweep  # noqa: E402
 from fr5_admittance.sweep.spec import parse_spec  # noqa: E402
-from fr5_admittance.sweep.table import TIMING_COLUMNS, read_results  # noqa: E402
+from fr5_admittance.sweep.table import TIMING_COLUMNS, decode, read_results  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 #: A tiny polishing run (~1100 ticks at 8 ms, ~0.6 s): 1 cm of path after a 0.3 s dwell.
@@ -58,7 +58,7 @@ def test_a_sweep_row_equals_the_same_run_done_alone(client, tmp_path):
     )
     report = run_sweep(spec, tmp_path / "s", client=client, progress=False, say=lambda _: None)
     assert report.done == 8 and not report.interrupted
-    rows = read_results(tmp_path / "s").to_pylist()
+    rows = [decode(row) for row in read_results(tmp_path / "s").to_pylist()]
     assert [r["run_index"] for r in rows] == list(range(8))
     statuses = {}
     for run, row in zip(plan_runs(spec), rows, strict=True):

@@ -35,7 +35,7 @@ def test_a_valid_spec_is_read():
         },
         "s.toml",
     )
-    assert spec.model == "arm" and spec.plant == "kinematic"
+    assert spec.model == "arm" and spec.plant == "kinematic"  # the base's plant.kind
     assert spec.axis_keys == ("env.stiffness", "servo.delay_ticks")
     assert spec.axes[0].values == (1e3, pytest.approx(1e4), 1e5)
     assert spec.fixed == {"path.length": 0.01}
@@ -44,6 +44,26 @@ def test_a_valid_spec_is_read():
     paper = parse_spec(PAPER, "p.toml")
     assert paper.model == "paper" and paper.plant == "1-D"
     assert paper.controllers == ("TD+AAC",) and paper.surfaces == ("plane",)
+    assert paper.replica_seeds == (0,)  # the paper's sim.seed
+    # the new vocabulary: one key, one meaning, in both schemas
+    both = parse_spec(
+        {**PAPER, "controllers": ["TD+AC"], "axes": {"servo.tau": [0.0, 0.01]}}, "p.toml"
+    )
+    assert both.axis_keys == ("servo.tau",) and both.controllers == ("TD+AC",)
+    noisy = parse_spec(
+        {**PAPER, "replicas": 2, "set": {"sensor.noise_std": 0.5}}, "p.toml"
+    )  # a noisy sensor: replicas are runs of their own
+    assert noisy.replica_seeds == (0, 1) and noisy.count() == 3 * 2
+
+
+def test_the_plant_comes_from_the_spec_the_base_or_an_axis():
+    mujoco = parse_spec({**ARM, "plant": "mujoco"}, "s.toml")
+    assert mujoco.plant == "mujoco"
+    swept = parse_spec(
+        {**ARM, "axes": {"plant.kind": ["kinematic", "mujoco"], "env.stiffness": [6000.0]}},
+        "s.toml",
+    )
+    assert swept.plant == "kinematic|mujoco" and swept.count() == 2
 
 
 @pytest.mark.parametrize(
@@ -61,7 +81,11 @@ def test_a_valid_spec_is_read():
         ({"controllers": []}, "controllers is empty"),
         ({"controllers": ["TD+ACC"]}, "controllers: 'TD+ACC' is not known; did you mean"),
         ({"controllers": ["AC", "AC"]}, "controllers names 'AC' twice"),
-        ({"plant": "mujoco"}, "plant 'mujoco' is not known"),
+        ({"plant": "mujuco"}, "plant 'mujuco' is not known; did you mean 'mujoco'?"),
+        ({"plant": "mujoco", "axes": {"plant.kind": ["kinematic"]}}, "both name the plant"),
+        ({"plant": "mujoco", "set": {"plant.kind": "mujoco"}}, "both name the plant"),
+        ({"set": {"controller.kind": "AC"}}, "list the controllers in `controllers`"),
+        ({"axes": {"sim.duration": [1.0]}}, "'sim.duration' is not a setting of base"),
         ({"surfaces": ["sine"]}, "surfaces is for the 1-D loop"),
         ({"axes": {}}, "axes is empty"),
         ({"axes": {"env.stiffness": []}}, "axes.env.stiffness is empty"),
@@ -108,10 +132,13 @@ def test_bad_arm_specs_are_refused_with_one_line(change, expected):
     [
         ({"axes": {"controller.sigmaa": [0.01]}}, "did you mean 'controller.sigma'?"),
         ({"axes": {"path.length": [0.1]}}, "'path.length' is not a setting of base 'paper'"),
-        ({"controllers": ["TD+AC"]}, "controllers: 'TD+AC' is not known"),
+        ({"axes": {"sim.servo_tau": [0.1]}}, "did you mean 'servo.tau'?"),  # the old key
+        ({"axes": {"env.slope_rate": [0.1]}}, "did you mean 'surface.slope_rate'?"),
+        ({"controllers": ["TD+ACC"]}, "controllers: 'TD+ACC' is not known; did you mean"),
         ({"surfaces": ["wave"]}, "surfaces: 'wave' is not known"),
-        ({"replicas": 3}, "the 1-D loop has no noise"),
+        ({"replicas": 3}, "without sensor noise (sensor.noise_std = 0) is deterministic"),
         ({"plant": "kinematic"}, "base 'paper' is the 1-D loop"),
+        ({"axes": {"plant.kind": ["mujoco"]}}, "'plant.kind' is not a setting of base 'paper'"),
         ({"design": "random", "samples": 5}, "n is for design = 'grid'"),
     ],
 )
@@ -159,12 +186,16 @@ def test_shipped_specs_are_package_data():
     assert set(shipped_specs()) == {"aac-stability", "arm-robustness"}
 
 
-def test_every_role_of_the_1d_run_is_a_key_of_the_paper_schema():
-    from fr5_admittance.commands.paper import settings_schema
-    from fr5_admittance.sweep.batch1d import PAPER_ROLES, paper_keys
+def test_the_shipped_specs_use_keys_of_the_settings_vocabulary():
+    import tomllib
 
-    schema = settings_schema()
-    keys = paper_keys(schema)
-    assert set(keys) == set(PAPER_ROLES)
-    assert all(key in schema.settings for key in keys.values())
-    assert len(set(keys.values())) == len(keys)
+    from fr5_admittance.paper.settings import PAPER_SCHEMA
+    from fr5_admittance.sim.arm_settings import POLISH_SCHEMA
+    from fr5_admittance.sweep.spec import spec_path
+
+    for name in shipped_specs():
+        spec = load_spec(name)
+        schema = PAPER_SCHEMA if spec.model == "paper" else POLISH_SCHEMA
+        table = tomllib.loads(spec_path(name).read_text())
+        for key in [*table.get("axes", {}), *table.get("set", {})]:
+            assert key in schema.settings, (name, key)

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -34,7 +35,10 @@ __all__ = [
     "Reproduction",
     "RunSummary",
     "TDRun",
+    "check_sampling",
+    "check_settings",
     "estimate_run",
+    "paper_sensor",
     "reproduce",
     "td_curves",
 ]
@@ -135,8 +139,12 @@ def td_curves() -> list[TDRun]:
     return curves
 
 
-def _sensor(s: Config, dt: float) -> ForceTorqueSensor | None:
-    """The sensor model of the settings, or ``None`` for exact readings (the paper's)."""
+def paper_sensor(s: Mapping[str, Any], dt: float) -> ForceTorqueSensor | None:
+    """Return the sensor model of the settings at period ``dt``, or ``None`` for exact readings.
+
+    Exact readings (the paper's) unless ``sensor.noise_std``, ``sensor.bias``,
+    ``sensor.delay_ticks`` or ``sensor.cutoff_hz`` is set; the noise is seeded by ``sim.seed``.
+    """
     if not (s["sensor.noise_std"] or s["sensor.bias"] or s["sensor.delay_ticks"]):
         if not s["sensor.cutoff_hz"]:
             return None
@@ -152,8 +160,14 @@ def _sensor(s: Config, dt: float) -> ForceTorqueSensor | None:
     )
 
 
-def _check(s: Config) -> None:
-    """Refuse settings of the reproduction that contradict each other."""
+def check_settings(s: Mapping[str, Any]) -> None:
+    """Refuse settings of a 1-D run that contradict each other.
+
+    Raises:
+        InvalidParameter: a steady window longer than the run, a stiffness variation as
+            large as its mean, a lag servo without a time constant, or a servo or sensor
+            delay as long as the run (each names its setting).
+    """
     duration, window = s["sim.duration"], s["sim.steady_window"]
     if window > duration:
         raise InvalidParameter("sim.steady_window", window, f"<= sim.duration = {duration:g} [s]")
@@ -172,9 +186,15 @@ def _check(s: Config) -> None:
             )
 
 
-def _check_sampling(s: Config) -> None:
-    """Refuse a sine the control periods cannot sample (checked after the stability)."""
-    for key in ("sim.dt", "variants.dt"):
+def check_sampling(
+    s: Mapping[str, Any], periods: tuple[str, ...] = ("sim.dt", "variants.dt")
+) -> None:
+    """Refuse a sine surface the control periods (the settings ``periods``) cannot sample.
+
+    Raises:
+        InvalidParameter: ``surface.sine_period`` shorter than two ticks of a period.
+    """
+    for key in periods:
         if 2.0 * s[key] > s["surface.sine_period"]:
             raise InvalidParameter(
                 "surface.sine_period",
@@ -207,7 +227,7 @@ def reproduce(
     """
     say = progress or (lambda line: None)
     s = settings
-    _check(s)
+    check_settings(s)
     dt, duration, window = s["sim.dt"], s["sim.duration"], s["sim.steady_window"]
     stiffness = PaperStiffness(
         s["env.stiffness"], s["env.stiffness_amplitude"], s["env.stiffness_period"]
@@ -241,7 +261,7 @@ def reproduce(
                         f"{kind}: {error} (pass --allow-unstable to run it anyway)"
                     ) from None
             jobs.append((variant, period, gain, kind, build_controller(kind, values, period)))
-    _check_sampling(s)
+    check_sampling(s)
 
     started = time.perf_counter()
     td = td_curves()
@@ -265,7 +285,7 @@ def reproduce(
                     s["servo.tau"] or None,
                     s["servo.delay_ticks"],
                 ),
-                sensor=_sensor(s, period),
+                sensor=paper_sensor(s, period),
                 damping=s["env.damping"],
             )
             metrics = None

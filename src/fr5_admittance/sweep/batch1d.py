@@ -1,31 +1,35 @@
 """The paper's 1-D loop for sweeps: one run as a row, and many runs at once on NumPy arrays.
 
-:func:`paper_case` turns the ``paper`` settings of one run (plus its controller and surface)
-into a checked :class:`PaperCase`, refusing what the paper loop refuses; :func:`scalar_row`
-runs it with :func:`fr5_admittance.sim.paper1d.simulate` (the reference), :func:`batch_rows`
-runs many cases together: the same per-tick loop (``paper1d._loop``) written on arrays over
-the runs, in the same floating-point order, so each run equals its scalar run (tests hold
-them to 1e-9 relative; they agree to the last bit in practice).
+:func:`paper_case` turns the settings of one 1-D run (the keys of
+:data:`~fr5_admittance.paper.PAPER_SCHEMA`, plus its controller and surface) into a checked
+:class:`PaperCase`, refusing what ``fr5-admittance paper`` refuses; :func:`scalar_run` runs it
+with :func:`fr5_admittance.paper.loop.simulate` (the reference, built as the paper's
+reproduction builds its runs); :func:`batch_run` runs many cases together: the same per-tick
+loop written on arrays over the runs, in the same floating-point order, so each run equals its
+scalar run (tests hold them to 1e-9 relative; they agree to the last bit in practice).
 
 How the batch works: runs are grouped by control period and tick count (a group shares its
 time axis). Everything that does not depend on the force (the surface ``x_e(t)``, the
 stiffness ``k_e(t)`` and the TD-shaped setpoint) is computed once per distinct parameter set
-for a block of ticks, then the closed loop (contact, AC/AAC, delay, servo lag) steps all runs
-of the group together, a NumPy operation per line of the scalar loop. A run whose correction
-runs away is found at the end of its block (the first tick with ``|e|`` beyond the limit, as
-the scalar loop stops) and dropped from the group; its later ticks are never counted. The
-metrics (:func:`~fr5_admittance.analysis.metrics.force_metrics`) are accumulated per block, so
-no run's history is kept unless asked for.
+for a block of ticks, with the very functions the scalar loop uses, then the closed loop
+(contact with its damping, AC/AAC, the servo's delay and lag) steps all runs of the group
+together, a NumPy operation per line of the scalar loop. A run whose correction runs away is
+found at the end of its block (the first tick with ``|e|`` beyond the limit, as the scalar loop
+stops) and dropped from the group; its later ticks are never counted. The metrics
+(:func:`~fr5_admittance.analysis.metrics.force_metrics`) are accumulated per block, so no
+run's history is kept unless asked for.
 
-The settings keys are taken from the paper schema (:func:`paper_keys`), not written here: a
-renamed key (``sim.servo_tau`` -> ``servo.tau``) is found by its role.
+The arrays know the admittance family (AC, AAC, and either behind the tracking
+differentiator: TD+AC, TD+AAC) with exact force readings. A run with a sensor model
+(``sensor.*``: noise, bias, delay or filter) or another registered controller runs on the
+scalar loop, one by one: the same results, without the speed.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,14 +37,22 @@ import numpy as np
 
 from .._checks import one_of
 from ..analysis.metrics import RISE_HIGH, RISE_LOW, SETTLING_BAND, force_metrics
-from ..config import Schema
-from ..control import make_controller
-from ..errors import ConfigError, InvalidParameter, UnstableSettings
-from ..sim import paper1d
-from ..sim.paper1d import CONTROLLERS, DIVERGENCE_DISTANCE, SETTING_KEYS, Servo, Stiffness, Surface
+from ..control.adaptive import AdaptiveAdmittanceController
+from ..control.admittance import AdmittanceController
+from ..control.controller import ForceController
+from ..control.registry import TD_PREFIX, build_controller, check_controller
+from ..control.shaped import SetpointShapedController
+from ..control.td import TrackingDifferentiator
+from ..errors import InvalidParameter, UnstableSettings
+from ..paper.loop import DIVERGENCE_DISTANCE, SURFACES, paper_surface, simulate, surface_position
+from ..paper.runs import check_sampling, check_settings, paper_sensor
+from ..sim.sensor import ForceTorqueSensor
+from ..sim.servo import JointServo
+from ..world import PaperStiffness
+from ..world.surface import Surface
+from .spec import PAPER_PLANT
 
 __all__ = [
-    "PAPER_ROLES",
     "SCALAR_BELOW",
     "BatchResult",
     "PaperCase",
@@ -48,36 +60,9 @@ __all__ = [
     "batch_run",
     "loop_is_stable",
     "paper_case",
-    "paper_keys",
     "scalar_row",
     "scalar_run",
 ]
-
-#: What a 1-D run needs from the paper settings: role -> (stability name in
-#: :data:`~fr5_admittance.sim.paper1d.SETTING_KEYS`, or None; the last parts of the key
-#: names it may have). A role resolves to the stability name's key if the schema has it, else
-#: to the one schema key whose last dotted part is one of the names.
-PAPER_ROLES: dict[str, tuple[str | None, tuple[str, ...]]] = {
-    "dt": ("dt", ()),
-    "m": ("m", ()),
-    "b": ("b", ()),
-    "sigma": ("sigma", ()),
-    "stiffness": ("k_e", ("stiffness",)),
-    "k": (None, ("k",)),
-    "duration": (None, ("duration",)),
-    "steady_window": (None, ("steady_window",)),
-    "initial_gap": (None, ("initial_gap",)),
-    "servo_tau": (None, ("servo_tau", "tau")),
-    "delay_ticks": (None, ("delay_ticks",)),
-    "r0": (None, ("r0",)),
-    "h0": (None, ("h0",)),
-    "force": (None, ("force",)),
-    "stiffness_amplitude": (None, ("stiffness_amplitude",)),
-    "stiffness_period": (None, ("stiffness_period",)),
-    "slope_rate": (None, ("slope_rate",)),
-    "sine_amplitude": (None, ("sine_amplitude",)),
-    "sine_period": (None, ("sine_period",)),
-}
 
 #: Stiffness samples of the stability check (as ``control.stability``).
 _STIFFNESS_SAMPLES = 201
@@ -85,35 +70,14 @@ _STIFFNESS_SAMPLES = 201
 #: computed a block at a time; a block holds about this many run-ticks.
 _BLOCK_ELEMENTS = 1 << 18
 #: Groups (one period and length) of fewer runs than this run on the scalar loop: a tick on
-#: arrays costs ~30 us whatever their size, a scalar tick 1.5-3 us.
+#: arrays costs ~30 us whatever their size, a scalar tick 2-6 us.
 SCALAR_BELOW = 12
 #: Distinct TD parameter sets stepped one by one in plain floats (the exact scalar TD);
 #: beyond this many they are stepped on arrays.
 _SCALAR_TDS = 16
 _SURFACE_CODES = {"plane": 0, "slope": 1, "sine": 2}
-
-
-def paper_keys(schema: Schema) -> dict[str, str]:
-    """Return ``{role: settings key}`` for every role of :data:`PAPER_ROLES` in ``schema``.
-
-    Raises:
-        ConfigError: a role has no key, or more than one, in the schema.
-    """
-    keys: dict[str, str] = {}
-    names = list(schema.settings)
-    for role, (stability, parts) in PAPER_ROLES.items():
-        if stability is not None and SETTING_KEYS.get(stability) in schema.settings:
-            keys[role] = SETTING_KEYS[stability]
-            continue
-        found = [k for k in names if k.rsplit(".", 1)[-1] in parts]
-        if len(found) != 1:
-            looked = ", ".join(found) or "looked for *." + " or *.".join(parts)
-            raise ConfigError(
-                f"the paper settings have {len(found) or 'no'} key{'s' if found else ''} for "
-                f"the 1-D run's {role!r} ({looked})"
-            )
-        keys[role] = found[0]
-    return keys
+#: The stability names of the admittance loop's settings, for the fast verdict.
+_ADMITTANCE_KINDS = {"AC": False, "AAC": True}
 
 
 def loop_is_stable(
@@ -122,10 +86,10 @@ def loop_is_stable(
     """Return True iff the sampled AAC loop (AC for ``sigma = 0``) is stable over the range.
 
     The loop of :func:`fr5_admittance.control.stability.discrete_loop_matrices` at
-    :data:`~fr5_admittance.control.stability.DEFAULT_STIFFNESS_SAMPLES` stiffness values, as
-    :func:`~fr5_admittance.control.check_stability` checks it, but judged by the
-    Schur-Cohn test on each characteristic polynomial instead of its eigenvalues: the same
-    answer (but for radii within rounding of 1) at a fraction of the cost.
+    201 stiffness values, as :func:`~fr5_admittance.control.check_stability` checks it, but
+    judged by the Schur-Cohn test on each characteristic polynomial instead of its
+    eigenvalues: the same answer (but for radii within rounding of 1) at a fraction of the
+    cost.
     """
     k_e = np.linspace(k_e_min, k_e_max, _STIFFNESS_SAMPLES)
     n = k_e.size
@@ -162,72 +126,98 @@ def loop_is_stable(
     return True
 
 
+def _array_form(controller: ForceController) -> tuple[bool, bool] | None:
+    """Return ``(adaptive, shaped)`` if the arrays run this controller, else None."""
+    shaped = isinstance(controller, SetpointShapedController)
+    inner = controller.controller if shaped else controller
+    if shaped and type(controller.shaper) is not TrackingDifferentiator:
+        return None
+    if type(inner) is AdaptiveAdmittanceController:
+        return True, shaped
+    if type(inner) is AdmittanceController:
+        return False, shaped
+    return None
+
+
 @dataclass(frozen=True)
 class PaperCase:
-    """One checked 1-D run: everything :func:`paper1d.simulate` is given, as numbers.
+    """One checked 1-D run: its settings, and the numbers the batch engine steps.
 
     Attributes:
-        kind: ``"AC"``, ``"AAC"`` or ``"TD+AAC"``.
+        kind: the controller kind (``"AC"``, ``"TD+AAC"``, ... any registered one).
         surface: ``"plane"``, ``"slope"`` or ``"sine"``.
-        m, b, k, sigma: the controller (sigma 0 for AC) [kg, N s/m, N/m, -].
+        settings: every setting of the run (the paper schema's keys).
         dt: control period [s].
-        r, h0: the TD's acceleration bound [N/s^2] and filter factor [s] (TD+AAC; else 0).
-        f_d: desired force [N].
+        duration: run length [s].
         ticks: ticks of the run.
+        f_d: desired force [N].
         window: steady window [s].
+        window_start: first tick of the steady window.
         gap: initial tool-surface gap [m].
-        tau, delay: servo lag [s] and transport delay [ticks].
-        lag: the servo's per-tick factor ``1 - exp(-dt/tau)`` (1 for an ideal servo).
+        arrays: the batch engine can run it (no sensor model, a controller it knows).
+        adaptive: the controller integrates the force error (AAC).
+        shaped: the tracking differentiator shapes the setpoint (``TD+``).
+        m, b, k, sigma: the controller (sigma 0 without adaptation) [kg, N s/m, N/m, -].
+        r, h0: the TD's acceleration bound [N/s^2] and filter factor [s] (0 without TD).
+        ideal: the servo is ideal (the tool is at the delayed command at once).
+        lag: the lag servo's per-tick factor ``1 - exp(-dt/tau)`` (1 for an ideal servo).
+        delay: the servo's transport delay [ticks].
         k_mean, k_amp, k_period: stiffness ``k_mean + k_amp sin(2 pi t / k_period)``.
         slope_rate, sine_amplitude, sine_period: the surface's parameters.
-        window_start: first tick of the steady window.
+        damping: contact damping [N s/m].
     """
 
     kind: str
     surface: str
+    settings: Mapping[str, Any] = field(repr=False, compare=False)
+    dt: float
+    duration: float
+    ticks: int
+    f_d: float
+    window: float
+    window_start: int
+    gap: float
+    arrays: bool
+    adaptive: bool
+    shaped: bool
     m: float
     b: float
     k: float
     sigma: float
-    dt: float
     r: float
     h0: float
-    f_d: float
-    ticks: int
-    window: float
-    gap: float
-    tau: float
-    delay: int
+    ideal: bool
     lag: float
+    delay: int
     k_mean: float
     k_amp: float
     k_period: float
     slope_rate: float
     sine_amplitude: float
     sine_period: float
-    window_start: int
-    duration: float = 0.0
-    settings: Mapping[str, Any] = field(repr=False, compare=False, default_factory=dict)
-    sigma_setting: float = 0.0
-    r0: float = 0.0
-    h0_setting: float = 0.0
+    damping: float
 
-    def controller(self):
-        """Return a fresh controller of this case (as :func:`paper1d.prepare` builds it)."""
-        options: dict[str, Any] = {"k": self.k}
-        if self.kind != "AC":
-            options["sigma"] = self.sigma_setting
-        if self.kind == "TD+AAC":
-            options.update(r0=self.r0, h0=self.h0_setting or None)
-        return make_controller(self.kind, m=self.m, b=self.b, dt=self.dt, **options)
+    def controller(self) -> ForceController:
+        """Return a fresh controller of this case (as the paper's reproduction builds it)."""
+        return build_controller(self.kind, _controller_values(self.settings), self.dt)
 
-    def objects(self) -> tuple[Surface, Stiffness, Servo]:
-        """Return the surface, stiffness and servo of :mod:`paper1d` for this case."""
+    def objects(self) -> tuple[Surface, PaperStiffness, JointServo, ForceTorqueSensor | None]:
+        """Return the surface, stiffness, servo and sensor of :func:`simulate` for this case."""
+        s = self.settings
         return (
-            Surface(self.surface, self.slope_rate, self.sine_amplitude, self.sine_period),
-            Stiffness(self.k_mean, self.k_amp, self.k_period),
-            Servo(self.tau, self.delay),
+            paper_surface(self.surface, self.slope_rate, self.sine_amplitude, self.sine_period),
+            PaperStiffness(self.k_mean, self.k_amp, self.k_period),
+            JointServo(self.dt, self.gap, s["servo.kind"], s["servo.tau"] or None, self.delay),
+            paper_sensor(s, self.dt),
         )
+
+
+def _controller_values(settings: Mapping[str, Any]) -> dict[str, Any]:
+    """The settings a 1-D controller is built from: sigma from K_I where that is given."""
+    dt = settings["sim.dt"]
+    ki = settings["controller.ki"]
+    sigma = ki * dt if ki else settings["controller.sigma"]
+    return {**settings, "controller.sigma": sigma, "controller.ki": 0.0}
 
 
 def paper_case(
@@ -236,117 +226,139 @@ def paper_case(
     surface: str,
     *,
     allow_unstable: bool = False,
-    keys: Mapping[str, str] | None = None,
+    changed: Iterable[str] = (),
 ) -> PaperCase:
-    """Return the checked case of one 1-D run, as ``fr5-admittance paper`` checks its runs.
+    """Return the checked case of one 1-D run, refusing what ``fr5-admittance paper`` refuses.
+
+    The checks come in the reproduction's order: settings that contradict each other, the
+    loop's stability, the controller's own limits, a sine the period cannot sample; then what
+    a run and its metrics need (two ticks, a steady window holding two ticks).
 
     Args:
-        settings: the run's ``paper`` settings (every key of the schema).
-        controller: ``"AC"``, ``"AAC"`` or ``"TD+AAC"``.
+        settings: the run's settings (every key of the paper schema).
+        controller: any registered controller kind.
         surface: ``"plane"``, ``"slope"`` or ``"sine"``.
         allow_unstable: skip the stability check.
-        keys: :func:`paper_keys` of the schema (found from the shipped schema if None).
+        changed: the settings the sweep sets (a stability message names those first).
 
     Raises:
         InvalidParameter: a setting the loop refuses (named by its key).
         UnstableSettings: the sampled loop is unstable over the stiffness range.
+        ConfigError: an unknown controller kind.
     """
-    if keys is None:
-        from ..commands.paper import settings_schema
-
-        keys = paper_keys(settings_schema())
-    s = {role: settings[key] for role, key in keys.items()}
-    kind = one_of("controller", controller, CONTROLLERS)
-    dt, duration, window = s["dt"], s["duration"], s["steady_window"]
-    if window > duration:
-        raise InvalidParameter(
-            keys["steady_window"], window, f"<= {keys['duration']} = {duration:g} [s]"
-        )
-    surf = Surface(surface, s["slope_rate"], s["sine_amplitude"], s["sine_period"])
-    stiffness = Stiffness(s["stiffness"], s["stiffness_amplitude"], s["stiffness_period"])
-    servo = Servo(s["servo_tau"], s["delay_ticks"])
-    options: dict[str, Any] = {"k": s["k"]}
-    if kind != "AC":
-        options["sigma"] = s["sigma"]
-    if kind == "TD+AAC":
-        options.update(r0=s["r0"], h0=s["h0"] or None)
-    built = make_controller(kind, m=s["m"], b=s["b"], dt=dt, **options)
-    if s["force"] <= 0.0:
-        raise InvalidParameter(keys["force"], s["force"], "> 0 [N]")
-    if s["initial_gap"] < 0.0:
-        raise InvalidParameter(keys["initial_gap"], s["initial_gap"], ">= 0 [m]")
+    s = settings
+    one_of("surface", surface, SURFACES)
+    check_settings(s)
+    dt, duration, window = s["sim.dt"], s["sim.duration"], s["sim.steady_window"]
+    values = _controller_values(s)
+    k_mean, k_amp = s["env.stiffness"], s["env.stiffness_amplitude"]
+    bounds = (k_mean - k_amp, k_mean + k_amp)
+    built: ForceController | None = None
+    refused: InvalidParameter | None = None
+    try:
+        built = build_controller(controller, values, dt)
+    except InvalidParameter as error:  # reported after the stability, as the paper does
+        refused = error
+    form = None if built is None else _array_form(built)
+    if not allow_unstable:
+        _check_stability(controller, values, dt, bounds, tuple(changed), built, form)
+    if refused is not None:
+        raise refused
+    assert built is not None
+    if surface == "sine":
+        check_sampling(s, ("sim.dt",))
     ticks = int(round(duration / dt))
     if ticks < 2:
-        raise InvalidParameter(
-            keys["duration"], duration, f">= 2 ticks of {keys['dt']} = {dt:g} [s]"
-        )
+        raise InvalidParameter("sim.duration", duration, f">= 2 ticks of sim.dt = {dt:g} [s]")
     t_last = float(ticks - 1) * dt
     if window > t_last:
         raise InvalidParameter(
-            keys["steady_window"],
+            "sim.steady_window",
             window,
             f"<= {t_last:g} [s], the time of the run's last tick ({ticks} ticks of {dt:g} s)",
         )
-    threshold = t_last - window
+    threshold = t_last - window  # force_metrics' window: ticks with t >= t_last - window
     start = max(0, int(math.floor(threshold / dt)) - 2)
     while float(start) * dt < threshold:
         start += 1
     while start > 0 and float(start - 1) * dt >= threshold:
         start -= 1
     if ticks - start < 2:
-        raise InvalidParameter(keys["steady_window"], window, "a window holding >= 2 ticks")
-    sigma = 0.0 if kind == "AC" else built_sigma(built)
-    if not allow_unstable:
-        k_min, k_max = stiffness.bounds
-        if not loop_is_stable(s["m"], s["b"], dt, sigma, k_min, k_max, s["k"]):
-            what = "the admittance loop" if kind == "AC" else f"sigma = {sigma:g} with"
-            raise UnstableSettings(
-                f"{kind}: the sampled force loop is unstable for k_e in [{k_min:g}, {k_max:g}] "
-                f"N/m ({what} {keys['m']} = {s['m']:g} kg, {keys['b']} = {s['b']:g} N s/m, "
-                f"{keys['dt']} = {dt:g} s); allow_unstable = true runs it anyway"
-            )
+        raise InvalidParameter("sim.steady_window", window, "a window holding >= 2 ticks")
+    adaptive, shaped = form if form is not None else (False, False)
+    inner = getattr(built, "controller", built)
     td = getattr(built, "shaper", None)
+    lag_servo = s["servo.kind"] == "lag"
+    tau = float(s["servo.tau"])
     return PaperCase(
-        kind=kind,
+        kind=controller,
         surface=surface,
-        m=float(s["m"]),
-        b=float(s["b"]),
-        k=float(s["k"]),
-        sigma=sigma,
+        settings=dict(s),
         dt=float(dt),
-        r=0.0 if td is None else float(td.r),
-        h0=0.0 if td is None else float(td.h0),
-        f_d=float(s["force"]),
-        ticks=ticks,
-        window=float(window),
-        gap=float(s["initial_gap"]),
-        tau=float(servo.tau),
-        delay=int(servo.delay_ticks),
-        lag=1.0 - math.exp(-dt / servo.tau) if servo.tau > 0.0 else 1.0,
-        k_mean=float(stiffness.mean),
-        k_amp=float(stiffness.amplitude),
-        k_period=float(stiffness.period),
-        slope_rate=float(surf.slope_rate),
-        sine_amplitude=float(surf.sine_amplitude),
-        sine_period=float(surf.sine_period),
-        window_start=start,
         duration=float(duration),
-        settings=dict(settings),
-        sigma_setting=float(s["sigma"]),
-        r0=float(s["r0"]),
-        h0_setting=float(s["h0"]),
+        ticks=ticks,
+        f_d=float(s["setpoint.force"]),
+        window=float(window),
+        window_start=start,
+        gap=float(s["sim.initial_gap"]),
+        arrays=form is not None and paper_sensor(s, dt) is None,
+        adaptive=adaptive,
+        shaped=shaped,
+        m=float(getattr(inner, "m", 0.0)),
+        b=float(getattr(inner, "b", 0.0)),
+        k=float(getattr(inner, "k", 0.0)),
+        sigma=float(inner.sigma) if adaptive else 0.0,
+        r=float(td.r) if shaped else 0.0,
+        h0=float(td.h0) if shaped else 0.0,
+        ideal=not lag_servo,
+        # as JointServo discretises the lag: exact for a command held over the tick
+        lag=1.0 - math.exp(-float(dt) / tau) if lag_servo else 1.0,
+        delay=int(s["servo.delay_ticks"]),
+        k_mean=float(k_mean),
+        k_amp=float(k_amp),
+        k_period=float(s["env.stiffness_period"]),
+        slope_rate=float(s["surface.slope_rate"]),
+        sine_amplitude=float(s["surface.sine_amplitude"]),
+        sine_period=float(s["surface.sine_period"]),
+        damping=float(s["env.damping"]),
     )
 
 
-def built_sigma(controller: Any) -> float:
-    """Return the per-tick adaptation rate of a built AAC / TD+AAC controller."""
-    inner = getattr(controller, "controller", controller)
-    return float(inner.sigma)
+def _check_stability(
+    kind: str,
+    values: Mapping[str, Any],
+    dt: float,
+    bounds: tuple[float, float],
+    changed: tuple[str, ...],
+    built: ForceController | None,
+    form: tuple[bool, bool] | None,
+) -> None:
+    """The registry's stability check of ``kind``, with a fast verdict for the admittance loop.
+
+    A check costs ~0.1 s and a sweep may hold thousands of distinct loops: a controller of
+    the admittance family is first judged by :func:`loop_is_stable`; only a loop found
+    unstable goes to the registry's check, whose message names the setting at fault.
+    """
+    name = kind.removeprefix(TD_PREFIX)
+    if form is not None and name in _ADMITTANCE_KINDS:
+        sigma = float(built.controller.sigma if form[1] else built.sigma) if form[0] else 0.0
+        m, b, k = values["controller.m"], values["controller.b"], values["controller.k"]
+        if loop_is_stable(m, b, dt, sigma, bounds[0], bounds[1], k):
+            return
+    try:
+        check_controller(kind, values, dt, bounds, changed, "sim.dt")
+    except UnstableSettings as error:
+        raise UnstableSettings(
+            f"{kind}: {error} (allow_unstable = true in the spec runs it anyway)"
+        ) from None
 
 
 @dataclass
 class BatchResult:
     """What one 1-D run gave, from either engine.
+
+    The force metrics are those of the force the controller was given (the measured one) and,
+    ``*_true``, of the true contact force; without a sensor model the two are the same force.
 
     Attributes:
         ticks: ticks run (fewer than planned if it diverged).
@@ -354,7 +366,8 @@ class BatchResult:
         e_limit: the correction beyond which the run counts as diverged [m].
         peak, overshoot, band, rms, settling, rise: the force metrics (None where
             :func:`force_metrics` has none, and all but the peak for a diverged run).
-        force, setpoint, e, x: the histories, if they were recorded.
+        peak_true, overshoot_true, band_true, rms_true: those of the true force.
+        force, measured, setpoint, e, x: the histories, if they were recorded.
     """
 
     ticks: int
@@ -366,19 +379,29 @@ class BatchResult:
     rms: float | None = None
     settling: float | None = None
     rise: float | None = None
+    peak_true: float | None = None
+    overshoot_true: float | None = None
+    band_true: float | None = None
+    rms_true: float | None = None
     force: np.ndarray | None = None
+    measured: np.ndarray | None = None
     setpoint: np.ndarray | None = None
     e: np.ndarray | None = None
     x: np.ndarray | None = None
 
+    def same_truth(self) -> None:
+        """Set the true-force metrics to the measured ones (exact readings)."""
+        self.peak_true, self.overshoot_true = self.peak, self.overshoot
+        self.band_true, self.rms_true = self.band, self.rms
+
 
 def scalar_run(case: PaperCase, keep: bool = True) -> BatchResult:
-    """Run one case with :func:`paper1d.simulate` and :func:`force_metrics` (the reference).
+    """Run one case with :func:`simulate` and :func:`force_metrics` (the reference).
 
     ``keep`` keeps the histories in the result.
     """
-    surface, stiffness, servo = case.objects()
-    result = paper1d.simulate(
+    surface, stiffness, servo, sensor = case.objects()
+    result = simulate(
         case.controller(),
         f_desired=case.f_d,
         duration=case.duration,
@@ -386,21 +409,30 @@ def scalar_run(case: PaperCase, keep: bool = True) -> BatchResult:
         stiffness=stiffness,
         initial_gap=case.gap,
         servo=servo,
+        sensor=sensor,
+        damping=case.damping,
     )
-    x_e = surface.position(np.arange(case.ticks) * case.dt)
-    e_limit = DIVERGENCE_DISTANCE + case.gap + float(np.max(np.abs(x_e)))
+    x_e = surface_position(surface, np.arange(case.ticks) * case.dt)
     out = BatchResult(
         ticks=len(result.t),
         diverged_at=result.diverged_at,
-        e_limit=e_limit,
-        peak=float(np.max(result.force)),
+        e_limit=DIVERGENCE_DISTANCE + case.gap + float(np.max(np.abs(x_e))),
+        peak=float(np.max(result.measured)),
+        peak_true=float(np.max(result.force)),
     )
     if keep:
-        out.force, out.setpoint, out.e, out.x = result.force, result.setpoint, result.e, result.x
+        out.force, out.measured = result.force, result.measured
+        out.setpoint, out.e, out.x = result.setpoint, result.e, result.x
     if result.diverged_at is None:
-        m = force_metrics(result.t, result.force, case.f_d, case.window)
+        m = force_metrics(result.t, result.measured, case.f_d, case.window)
         out.overshoot, out.band, out.rms = m.overshoot, m.steady_state_band, m.rms
         out.settling, out.rise = m.settling_time, m.rise_time
+        true = force_metrics(result.t, result.force, case.f_d, case.window)
+        out.overshoot_true, out.band_true, out.rms_true = (
+            true.overshoot,
+            true.steady_state_band,
+            true.rms,
+        )
     return out
 
 
@@ -413,17 +445,24 @@ def _unique(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return distinct, inverse.reshape(-1)
 
 
-def _max_abs_surface(kind: int, slope: float, amp: float, period: float, ticks: int, dt: float):
-    """``max |x_e(t)|`` over the run's ticks, as :func:`paper1d.simulate` computes it."""
-    if kind == 0:
-        return 0.0
-    if kind == 1:
-        return abs(slope * (float(ticks - 1) * dt))
+def _surface_of(row: np.ndarray) -> Surface:
+    """The real surface of a distinct ``(code, slope, amplitude, period)`` row."""
+    code, slope, amp, period = row.tolist()
+    kind = SURFACES[int(code)]
+    if kind == "plane":
+        return paper_surface("plane")
+    if kind == "slope":
+        return paper_surface("slope", slope_rate=slope)
+    return paper_surface("sine", sine_amplitude=amp, sine_period=period)
+
+
+def _max_abs_surface(surface: Surface, ticks: int, dt: float) -> float:
+    """``max |x_e(t)|`` over the run's ticks, as :func:`simulate` computes it."""
     best = 0.0
     step = 1 << 16
     for i0 in range(0, ticks, step):
         t = np.arange(i0, min(ticks, i0 + step)) * dt
-        best = max(best, float(np.max(np.abs(amp * np.sin(2.0 * math.pi * t / period)))))
+        best = max(best, float(np.max(np.abs(surface_position(surface, t)))))
     return best
 
 
@@ -432,7 +471,9 @@ class _Signals:
 
     Each comes as a 2-D array: ``(B, 1)`` when every run shares it, ``(1, N)`` when it is
     constant in time, ``(B, N)`` otherwise; the stiffness also as ``mean + amp * s(t)`` with
-    one shared ``s(t)`` (:class:`_Scaled`), the common case of a swept mean stiffness.
+    one shared ``s(t)`` (:class:`_Scaled`), the common case of a swept mean stiffness. The
+    surface is :func:`surface_position` of each distinct surface, the stiffness the
+    arithmetic of :class:`PaperStiffness` (``math.sin`` per tick), the TD its own steps.
     """
 
     def __init__(self, cases: Sequence[PaperCase], dt: float) -> None:
@@ -447,13 +488,11 @@ class _Signals:
         surf[surf[:, 0] == 0, 1:] = 0.0  # every plane is the same plane
         surf[surf[:, 0] == 1, 2:] = 0.0  # a slope has no sine
         surf[surf[:, 0] == 2, 1] = 0.0  # a sine has no slope
-        self.surf = surf
-        self.n_surfaces = len(_unique(surf)[0])
-        stiff = np.array([(c.k_mean, c.k_amp, c.k_period) for c in cases])
-        self.stiff = stiff
-        self.n_stiffness = len(_unique(stiff)[0])
+        distinct, self.surface_of = _unique(surf)
+        self.surfaces = [_surface_of(row) for row in distinct]
+        self.stiff = np.array([(c.k_mean, c.k_amp, c.k_period) for c in cases])
         self.f_d = np.array([c.f_d for c in cases])
-        self.has_td = np.array([c.kind == "TD+AAC" for c in cases])
+        self.has_td = np.array([c.shaped for c in cases])
         td = np.array([(c.f_d, c.r, c.h0) for c in cases], dtype=float)
         self.tds, td_of = (
             _unique(td[self.has_td]) if self.has_td.any() else (np.empty((0, 3)), None)
@@ -464,16 +503,12 @@ class _Signals:
         self._td_state = np.zeros((len(self.tds), 2))  # v1, v2 of each distinct TD
         self._td_objects = None
         if 0 < len(self.tds) <= _SCALAR_TDS:
-            from ..control import TrackingDifferentiator
-
             self._td_objects = [TrackingDifferentiator(r, dt, h0=h) for _, r, h in self.tds]
 
     def keep(self, alive: np.ndarray) -> None:
         """Drop the runs not in ``alive`` (a boolean mask over the present runs)."""
-        self.surf = self.surf[alive]
-        self.n_surfaces = len(_unique(self.surf)[0]) if self.surf.size else 0
+        self.surface_of = self.surface_of[alive]
         self.stiff = self.stiff[alive]
-        self.n_stiffness = len(_unique(self.stiff)[0]) if self.stiff.size else 0
         self.f_d = self.f_d[alive]
         self.has_td = self.has_td[alive]
         self.td_of = self.td_of[alive]
@@ -484,29 +519,29 @@ class _Signals:
         return self._surface(t), self._stiffness(t), self._setpoint(t.size)
 
     def _surface(self, t: np.ndarray) -> np.ndarray:
-        """``x_e(t)`` as :meth:`Surface.position` computes it."""
-        rows = self.surf[:1] if self.n_surfaces == 1 else self.surf
-        kind, slope, amp, period = rows.T
-        out = np.zeros((t.size, len(rows)))
-        ramp, wave = kind == 1, kind == 2
-        if ramp.any():
-            out[:, ramp] = slope[ramp][None, :] * t[:, None]
-        if wave.any():
-            periods, period_of = np.unique(period[wave], return_inverse=True)
-            basis = np.sin(2.0 * math.pi * t[:, None] / periods[None, :])
-            out[:, wave] = amp[wave][None, :] * basis[:, period_of.reshape(-1)]
-        return out
+        """``x_e(t)`` of every present run."""
+        used = np.unique(self.surface_of)
+        if used.size == 1:
+            return surface_position(self.surfaces[int(used[0])], t)[:, None]
+        columns = np.empty((t.size, len(self.surfaces)))
+        for u in used.tolist():
+            columns[:, u] = surface_position(self.surfaces[u], t)
+        return columns[:, self.surface_of]
 
     def _stiffness(self, t: np.ndarray):
-        """``k_e(t)`` as :meth:`Stiffness.__call__` computes it."""
+        """``k_e(t)`` as :meth:`PaperStiffness.__call__` computes it, tick by tick."""
         mean, amp, period = self.stiff.T
         if not np.any(amp != 0.0):
-            return (mean + 0.0 * amp)[None, :]  # k_e = mean + 0 * sin(...) = mean
-        if self.n_stiffness == 1:
-            return mean[0] + amp[0] * np.sin(2.0 * math.pi * t[:, None] / period[0])
+            return mean[None, :].copy()  # k0 + 0.0 * sin(...) = k0
+        times = t.tolist()
         periods, period_of = np.unique(period, return_inverse=True)
-        basis = np.sin(2.0 * math.pi * t[:, None] / periods[None, :])
-        if len(periods) == 1:
+        basis = np.empty((t.size, periods.size))
+        for p, value in enumerate(periods.tolist()):
+            omega = 2.0 * math.pi / value  # PaperStiffness._omega
+            basis[:, p] = [math.sin(omega * ti) for ti in times]
+        if len(_unique(self.stiff)[0]) == 1:
+            return mean[0] + amp[0] * basis[:, :1]
+        if periods.size == 1:
             return _Scaled(mean, amp, basis[:, 0])
         return mean[None, :] + amp[None, :] * basis[:, period_of.reshape(-1)]
 
@@ -577,7 +612,10 @@ def batch_run(
     block_ticks: int | None = None,
     scalar_below: int = SCALAR_BELOW,
 ) -> list[BatchResult]:
-    """Run every case on arrays; return one :class:`BatchResult` per case, in order.
+    """Run every case; return one :class:`BatchResult` per case, in order.
+
+    Cases the arrays run (:attr:`PaperCase.arrays`) go on arrays, a group per period and
+    length; the others, and groups of fewer than ``scalar_below`` runs, on the scalar loop.
 
     Args:
         cases: checked cases (:func:`paper_case`); any mix of periods, controllers, surfaces.
@@ -589,7 +627,10 @@ def batch_run(
     results: list[BatchResult | None] = [None] * len(cases)
     groups: dict[tuple, list[int]] = {}
     for i, case in enumerate(cases):
-        groups.setdefault((case.dt, case.ticks), []).append(i)
+        if case.arrays:
+            groups.setdefault((case.dt, case.ticks), []).append(i)
+        else:
+            results[i] = scalar_run(case, keep=record)
     with np.errstate(all="ignore"):  # runs that diverge overflow before they are dropped
         for (dt, ticks), members in groups.items():
             if len(members) < scalar_below and not record:
@@ -597,10 +638,8 @@ def batch_run(
                     results[i] = scalar_run(cases[i], keep=False)
                 continue
             chunk = [cases[i] for i in members]
-            # AC is AAC with sigma = 0 to the last bit (phi stays 0): one group for both
-            adaptive = any(case.kind != "AC" for case in chunk)
             for i, result in zip(
-                members, _run_group(chunk, dt, ticks, adaptive, record, block_ticks), strict=True
+                members, _run_group(chunk, dt, ticks, record, block_ticks), strict=True
             ):
                 results[i] = result
     return results  # type: ignore[return-value]
@@ -610,7 +649,6 @@ def _run_group(
     cases: Sequence[PaperCase],
     dt: float,
     ticks: int,
-    adaptive: bool,
     record: bool,
     block_ticks: int | None,
 ) -> list[BatchResult]:
@@ -618,30 +656,33 @@ def _run_group(
     signals = _Signals(cases, dt)
     col = lambda name: np.array([getattr(c, name) for c in cases], dtype=float)  # noqa: E731
     m, b, k, sigma, f_d = col("m"), col("b"), col("k"), col("sigma"), col("f_d")
-    gap, lag = col("gap"), col("lag")
+    gap, lag, damping = col("gap"), col("lag"), col("damping")
+    ideal = np.array([c.ideal for c in cases], dtype=bool)
     delay = np.array([c.delay for c in cases], dtype=int)
     window_start = np.array([c.window_start for c in cases], dtype=int)
-    max_abs = {}
-    limits = np.empty(n)
-    for i, c in enumerate(cases):
-        key = (c.surface, c.slope_rate, c.sine_amplitude, c.sine_period)
-        if key not in max_abs:
-            max_abs[key] = _max_abs_surface(
-                _SURFACE_CODES[c.surface], c.slope_rate, c.sine_amplitude, c.sine_period, ticks, dt
-            )
-        limits[i] = DIVERGENCE_DISTANCE + c.gap + max_abs[key]
+    limits = np.array(
+        [
+            DIVERGENCE_DISTANCE + c.gap + _max_abs_surface(signals.surfaces[u], ticks, dt)
+            for c, u in zip(cases, signals.surface_of.tolist(), strict=True)
+        ]
+    )
     case_limits = limits.copy()
+    # AC is AAC with sigma = 0 to the last bit (phi stays 0): one group for both
+    adaptive = any(case.adaptive for case in cases)
     any_k = bool(np.any(k != 0.0))
     unit_m = bool(np.all(m == 1.0))
     any_gap = bool(np.any(gap != 0.0))
-    ideal = bool(np.all(lag == 1.0))
+    damped = bool(np.any(damping != 0.0))
     step = np.float64(dt)  # a NumPy scalar is a faster ufunc operand than a float here
+    inv_dt = np.float64(1.0 / dt)  # the loop's 1 / controller.dt
     ring_size = int(delay.max()) + 1
     delayed = ring_size > 1
 
     # the loop's state, one entry per present run
     ids = np.arange(n)  # case index of each present run
     x = gap.copy()
+    x_prev = gap.copy()
+    xe_prev: Any = None  # the surface at the tick before (contact damping)
     e = np.zeros(n)
     e_dot = np.zeros(n)
     phi = np.zeros(n)
@@ -676,18 +717,20 @@ def _run_group(
         present = ids.size
         if present == 0:
             break
+        all_ideal, no_ideal = bool(ideal.all()), not bool(ideal.any())
         x_e, k_e, setpoint = signals.block(i0, i1)
         scaled = isinstance(k_e, _Scaled)
         if scaled:
             ke = np.empty(present)
-            k_mean, k_amp, k_s = k_e.mean, k_e.amp, k_e.s  # NumPy scalars: faster operands
+            k_mean, k_amp, k_s = k_e.mean, k_e.amp, k_e.s
         # a signal shared by every run is taken as a scalar, one per tick
         x_rows, x_each = _per_tick(x_e)
         s_rows, s_each = _per_tick(setpoint)
         if not scaled:
             k_rows, k_each = _per_tick(k_e)
+        if damped and xe_prev is None:  # tick 0: the surface has not moved (x_e - x_e = 0)
+            xe_prev = x_rows[0] if x_each else x_rows
         zeros = np.zeros(present)
-        cols = np.arange(present)
         F = f_buffer[:nb, :present]
         E = e_buffer[:nb, :present]
         X = np.empty((nb, present)) if record else None
@@ -708,6 +751,12 @@ def _run_group(
             np.maximum(depth, zeros, out=depth)
             f = F[j]
             multiply(ke_j, depth, f)
+            if damped:  # f = max(0, f - c * outward / dt) while f > 0, outward = x' - x_e'
+                outward = (x - x_prev) - (xe_j - xe_prev)
+                less = f - damping * outward * inv_dt
+                pressed = (f > 0.0) & (damping != 0.0)
+                f[pressed] = np.where(less > 0.0, less, 0.0)[pressed]
+                xe_prev = xe_j
             # AAC: phi += sigma * err_prev / b, then err_prev = F_d - F
             if adaptive:
                 multiply(sigma, err, tmp)
@@ -736,7 +785,9 @@ def _run_group(
             multiply(e_dot, step, tmp)
             add(e, tmp, E[j])
             e = E[j]
-            # servo: x_cmd = x_d + e, through the delay, then the lag
+            # servo: x_cmd = x_d + e, through the delay; ideal: x = x_cmd, lag: x += g (x_cmd - x)
+            if damped:
+                x_prev[:] = x
             if any_gap:
                 add(gap, e, cmd)
                 command = cmd
@@ -744,11 +795,16 @@ def _run_group(
                 command = e
             if delayed:
                 ring[i % ring_size] = command
-                command = ring[(i - delay) % ring_size, cols]
-            subtract(command, x, tmp)
-            if not ideal:
+                command = ring[(i - delay) % ring_size, np.arange(present)]
+            if all_ideal:
+                x[:] = command
+            else:
+                subtract(command, x, tmp)
                 multiply(lag, tmp, tmp)
-            add(x, tmp, x)
+                if no_ideal:
+                    add(x, tmp, x)
+                else:
+                    x[:] = np.where(ideal, command, x + tmp)
         e = E[nb - 1].copy()
 
         # runs whose correction ran away stop after that tick, as the scalar loop does
@@ -794,24 +850,31 @@ def _run_group(
                 first_low,
                 first_high,
             )
+        if damped and xe_prev is not None and np.ndim(xe_prev):
+            xe_prev = np.array(xe_prev)  # a copy: the block's arrays are rebuilt
         if dying.any():
             ids = ids_alive
-            x, e, e_dot, phi, err = (
+            x, x_prev, e, e_dot, phi, err = (
                 x[survivors],
+                x_prev[survivors],
                 e[survivors],
                 e_dot[survivors],
                 phi[survivors],
                 err[survivors],
             )
-            m, b, k, sigma, gap, lag = (
+            m, b, k, sigma, gap, lag, damping, ideal = (
                 m[survivors],
                 b[survivors],
                 k[survivors],
                 sigma[survivors],
                 gap[survivors],
                 lag[survivors],
+                damping[survivors],
+                ideal[survivors],
             )
             delay, limits = delay[survivors], limits[survivors]
+            if damped and np.ndim(xe_prev):
+                xe_prev = xe_prev[survivors]
             if delayed:
                 ring = ring[:, survivors]
             signals.keep(survivors)
@@ -837,11 +900,13 @@ def _run_group(
             else:
                 result.settling = t_of(last_out[c] + 1) - 0.0
             result.rise = None if first_high[c] < 0 else t_of(first_high[c]) - t_of(first_low[c])
+        result.same_truth()  # exact readings: the controller was given the true force
         if record:
             parts = histories[c]
             result.force, result.setpoint, result.e, result.x = (
                 np.concatenate([p[q] for p in parts]) for q in range(4)
             )
+            result.measured = result.force
         results.append(result)
     return results
 
@@ -914,7 +979,7 @@ def _row(case: PaperCase, result: BatchResult, name: str, seconds: float) -> dic
     status = "completed" if result.diverged_at is None else "diverged"
     row.update(
         scenario=name,
-        plant="1-D",
+        plant=PAPER_PLANT,
         controller=case.kind,
         status=status,
         ticks=result.ticks,
@@ -927,6 +992,10 @@ def _row(case: PaperCase, result: BatchResult, name: str, seconds: float) -> dic
         rms_N=result.rms,
         settling_time_s=result.settling,
         rise_time_s=result.rise,
+        peak_true_N=result.peak_true,
+        overshoot_true_N=result.overshoot_true,
+        steady_state_band_true_N=result.band_true,
+        rms_true_N=result.rms_true,
         ticks_per_s=result.ticks / seconds if seconds > 0 else None,
     )
     if result.diverged_at is not None:
@@ -944,7 +1013,7 @@ def _row(case: PaperCase, result: BatchResult, name: str, seconds: float) -> dic
 def scalar_row(case: PaperCase, name: str = "paper") -> dict[str, Any]:
     """Run one case with the scalar loop; return its row (the keys of ``polish --json``)."""
     start = time.perf_counter()
-    result = scalar_run(case)
+    result = scalar_run(case, keep=False)
     return _row(case, result, name, time.perf_counter() - start)
 
 

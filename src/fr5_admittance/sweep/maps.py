@@ -130,13 +130,9 @@ def _bounds(m: float, b: float, k: float, k_min: float, k_max: float, lo: float,
 
 def _bound_curve(meta: dict, dt_is_x: bool, lo: float, hi: float):
     """The exact and eq. 22 sigma bounds over periods ``lo .. hi`` at the base's settings."""
-    from ..commands.paper import settings_schema
-    from .batch1d import paper_keys
-
-    keys = paper_keys(settings_schema())
     base = meta["base_settings"]
-    m, b, k = base[keys["m"]], base[keys["b"]], base[keys["k"]]
-    k_mean, k_amp = base[keys["stiffness"]], base[keys["stiffness_amplitude"]]
+    m, b, k = base["controller.m"], base["controller.b"], base["controller.k"]
+    k_mean, k_amp = base["env.stiffness"], base["env.stiffness_amplitude"]
     periods, exact, paper = _bounds(m, b, k, k_mean - k_amp, k_mean + k_amp, float(lo), float(hi))
     label = f"m = {m:g} kg, b = {b:g} N s/m, k_e = {k_mean:g} ± {k_amp:g} N/m"
     return periods, exact, paper, dt_is_x, label
@@ -382,12 +378,8 @@ def _dt_key(meta: dict, x: str, y: str) -> str | None:
     """The period's key if the two axes are the 1-D period and adaptation rate, else None."""
     if meta.get("model") != "paper":
         return None
-    from ..commands.paper import settings_schema
-    from .batch1d import paper_keys
-
-    keys = paper_keys(settings_schema())
-    if {x, y} == {keys["dt"], keys["sigma"]}:
-        return keys["dt"]
+    if {x, y} == {"sim.dt", "controller.sigma"}:
+        return "sim.dt"
     return None
 
 

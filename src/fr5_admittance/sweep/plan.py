@@ -1,10 +1,10 @@
 """The runs of a sweep: design points x controllers x surfaces x replicas, each with its hash.
 
 A run is a pure function of its settings: the base's settings with the spec's ``[set]``, the
-point's values, the controller and (arm) the noise seed ``sim.seed`` applied. Its
-:attr:`Run.run_id` is a content hash of exactly that (plus the base's name, the plant, the
-1-D surface and ``allow_unstable``), so a resumed sweep knows a run it has done whatever the
-order, and a changed base file changes every hash.
+point's values, the controller, the noise seed ``sim.seed`` and (arm) the plant
+``plant.kind`` applied. Its :attr:`Run.run_id` is a content hash of exactly that (plus the
+base's name, the 1-D surface and ``allow_unstable``), so a resumed sweep knows a run it has
+done whatever the order, and a changed base file changes every hash.
 """
 
 from __future__ import annotations
@@ -17,11 +17,12 @@ from typing import Any
 
 from ..sim.resources import ARM_TICK_SECONDS, human_seconds
 from .designs import design_points
-from .spec import Spec
+from .spec import PLANT_KEY, Spec
 
 __all__ = [
     "ARM_SETUP_SECONDS",
     "BATCH_RUN_TICK_SECONDS",
+    "MUJOCO_TICK_SECONDS",
     "BATCH_TICK_SECONDS",
     "SCALAR_TICK_SECONDS",
     "Run",
@@ -35,8 +36,10 @@ __all__ = [
 #: Seconds a whole-arm run spends before its first tick (robot, IK and reachability checks),
 #: about, measured on a 2-core machine (fr5-experiment: 0.3-0.4 s).
 ARM_SETUP_SECONDS = 0.4
-#: Seconds one tick of the scalar 1-D loop takes, about (measured 1.5-4 us).
-SCALAR_TICK_SECONDS = 3e-6
+#: Seconds one tick of a MuJoCo-plant run takes beyond a kinematic one, about [s].
+MUJOCO_TICK_SECONDS = 4e-4
+#: Seconds one tick of the scalar 1-D loop takes, about (measured 2-6 us).
+SCALAR_TICK_SECONDS = 4e-6
 #: Seconds one tick of a 1-D batch chunk costs whatever its size, and per run in it, about
 #: (measured 25-40 us and 30-60 ns on a shared 2-core machine).
 BATCH_TICK_SECONDS = 4e-5
@@ -62,7 +65,7 @@ class Run:
         controller: the controller kind.
         surface: the 1-D surface, or None for an arm run.
         replica: which replica (0 ..).
-        seed: the noise seed ``sim.seed`` (None for a 1-D run, which has no noise).
+        seed: the noise seed ``sim.seed``.
         overrides: the settings it gets on top of the base (``[set]``, the point, the seed).
         settings: every setting of the run.
     """
@@ -97,18 +100,19 @@ def plan_runs(spec: Spec) -> list[Run]:
     """Return every run of the spec, in sweep order."""
     base = dict(spec.base_config)
     surfaces: tuple[str | None, ...] = spec.surfaces or (None,)
-    seeds: tuple[int | None, ...] = spec.replica_seeds if spec.model == "arm" else (None,)
+    seeds: tuple[int | None, ...] = spec.replica_seeds or (None,)
     runs = []
     for point in design_points(spec):
         for controller in spec.controllers:
             for surface in surfaces:
                 for replica, seed in enumerate(seeds):
                     overrides = {**spec.fixed, **point}
-                    if spec.model == "arm":
-                        if "sim.seed" in point:
-                            seed = int(point["sim.seed"])
-                        else:
-                            overrides["sim.seed"] = seed
+                    if "sim.seed" in point:
+                        seed = int(point["sim.seed"])
+                    else:
+                        overrides["sim.seed"] = seed
+                    if spec.model == "arm" and PLANT_KEY not in overrides:
+                        overrides[PLANT_KEY] = spec.plant
                     settings = {**base, **overrides}
                     if spec.model == "arm":
                         settings["controller.kind"] = controller
@@ -133,13 +137,10 @@ def paper_chunks(spec: Spec, runs: list[Run], workers: int, largest: int = 4096)
 
     Chunks hold at most ``largest`` runs and are small enough that every worker gets a few.
     """
-    from .batch1d import paper_keys
-
-    keys = paper_keys(spec.schema)
     groups: dict[tuple, list[Run]] = {}
     for run in runs:
-        dt = run.settings[keys["dt"]]
-        ticks = int(round(run.settings[keys["duration"]] / dt))
+        dt = run.settings["sim.dt"]
+        ticks = int(round(run.settings["sim.duration"] / dt))
         groups.setdefault((dt, ticks), []).append(run)
     size = max(64, min(largest, math.ceil(len(runs) / max(1, 4 * workers))))
     chunks = []
@@ -175,7 +176,18 @@ def _arm_seconds(spec: Spec, run: Run) -> float:
         path = plan_path(run.settings, workpiece_from(run.settings))
     except Exception:  # refused settings: the run ends in its set-up
         return 0.05
-    return len(path) * ARM_TICK_SECONDS + ARM_SETUP_SECONDS
+    tick = ARM_TICK_SECONDS
+    if run.settings.get(PLANT_KEY) == "mujoco":
+        tick += MUJOCO_TICK_SECONDS
+    return len(path) * tick + ARM_SETUP_SECONDS
+
+
+def _on_arrays(run: Run) -> bool:
+    """Whether the batch engine runs this 1-D run on arrays (else the scalar loop does)."""
+    from ..paper.runs import paper_sensor
+
+    kind = run.controller.removeprefix("TD+")
+    return kind in ("AC", "AAC") and paper_sensor(run.settings, run.settings["sim.dt"]) is None
 
 
 def estimate_sweep(
@@ -201,11 +213,8 @@ def estimate_sweep(
             f"{'s' if workers > 1 else ''}"
         )
         return SweepEstimate(len(runs), seconds, how)
-    from .batch1d import paper_keys
-
-    keys = paper_keys(spec.schema)
     if engine == "scalar":
-        ticks = sum(round(r.settings[keys["duration"]] / r.settings[keys["dt"]]) for r in runs)
+        ticks = sum(round(r.settings["sim.duration"] / r.settings["sim.dt"]) for r in runs)
         seconds = ticks * SCALAR_TICK_SECONDS / workers + CLUSTER_START_SECONDS
         how = f"{ticks:.3g} ticks of the scalar 1-D loop on {workers} workers"
         return SweepEstimate(len(runs), seconds, how)
@@ -215,12 +224,15 @@ def estimate_sweep(
 
     for chunk in paper_chunks(spec, runs, workers):
         first = chunk[0].settings
-        ticks = round(first[keys["duration"]] / first[keys["dt"]])
+        ticks = round(first["sim.duration"] / first["sim.dt"])
         ticks_total += ticks * len(chunk)
-        if len(chunk) < SCALAR_BELOW:  # the batch engine runs so few one by one
-            work += ticks * len(chunk) * SCALAR_TICK_SECONDS
-        else:
-            work += ticks * (BATCH_TICK_SECONDS + len(chunk) * BATCH_RUN_TICK_SECONDS)
+        scalar = sum(not _on_arrays(run) for run in chunk)
+        arrays = len(chunk) - scalar
+        if arrays < SCALAR_BELOW:  # the batch engine runs so few one by one
+            scalar, arrays = len(chunk), 0
+        work += ticks * scalar * SCALAR_TICK_SECONDS
+        if arrays:
+            work += ticks * (BATCH_TICK_SECONDS + arrays * BATCH_RUN_TICK_SECONDS)
     seconds = work / workers + CLUSTER_START_SECONDS
     how = f"{ticks_total:.3g} run-ticks of the 1-D batch engine on {workers} workers"
     return SweepEstimate(len(runs), seconds, how)

@@ -351,7 +351,6 @@ def _submit(
             [spec.name] * len(pending),
             [spec.base_text] * len(pending),
             [run.controller for run in pending],
-            [spec.plant] * len(pending),
             [run.overrides for run in pending],
             [spec.allow_unstable] * len(pending),
             key=keys,
@@ -367,12 +366,14 @@ def _submit(
         [(run.index, run.settings, run.controller, run.surface) for run in chunk]
         for chunk in chunks
     ]
+    changed = (*spec.fixed, *spec.axis_keys)
     futures = client.map(
         paper_rows,
         [spec.name] * len(chunks),
         items,
         [spec.allow_unstable] * len(chunks),
         [engine] * len(chunks),
+        [changed] * len(chunks),
         key=keys,
         retries=retries,
         pure=False,

@@ -7,7 +7,8 @@ is one :class:`~fr5_admittance.errors.ConfigError` line naming the spec, the key
 allowed. A spec looks like::
 
     base = "fr5-experiment"          # a shipped arm scenario, a TOML path, or "paper" (1-D)
-    plant = "kinematic"              # "1-D" for the paper's loop (the default for "paper")
+    plant = "kinematic"              # a registered plant (kinematic, mujoco: the base's
+                                     # plant.kind by default), or "1-D" (the default for "paper")
     controllers = ["AC", "TD+AAC"]   # default: the base's controller.kind ("TD+AAC" for 1-D)
     design = "grid"                  # grid | random | lhs
     samples = 100                    # random / lhs only: the number of points
@@ -26,6 +27,10 @@ allowed. A spec looks like::
     "controller.b" = {lin = [50, 150], n = 3}
 
 Keys may also be written as TOML dotted keys or sub-tables (``[axes.env] stiffness = ...``).
+The keys are those of ``fr5-admittance settings``: the arm's (``polish``) for an arm base, the
+paper's for ``"paper"``. An arm sweep may also sweep the plant itself (``"plant.kind" =
+["kinematic", "mujoco"]``), then without ``plant``. Replicas of a 1-D sweep need a noisy
+sensor (``sensor.noise_std`` > 0, set or swept): the loop is otherwise deterministic.
 """
 
 from __future__ import annotations
@@ -41,16 +46,18 @@ import numpy as np
 
 from ..config import Config, Schema, Setting, _read_toml, scenario_path
 from ..errors import ConfigError, Fr5AdmittanceError
+from ..settings import MAX_SEED
 
 __all__ = [
-    "ARM_PLANTS",
     "DESIGNS",
     "MAX_RUNS",
     "PAPER_BASE",
     "PAPER_PLANT",
+    "PLANT_KEY",
     "SPEC_KEYS",
     "Axis",
     "Spec",
+    "arm_plants",
     "load_spec",
     "parse_spec",
     "shipped_specs",
@@ -66,13 +73,13 @@ PAPER_BASE = "paper"
 PAPER_PLANT = "1-D"
 #: Largest sweep accepted [runs]: beyond it a spec is almost certainly a mistake.
 MAX_RUNS = 1_000_000
-#: Largest seed (as ``sim.seed``).
-MAX_SEED = 2**32 - 1
+#: The setting that names an arm run's plant.
+PLANT_KEY = "plant.kind"
 
 #: Every top-level key a spec may hold, with what it must be.
 SPEC_KEYS = {
     "base": "a shipped arm scenario name, a TOML path, or 'paper'",
-    "plant": "the plant: 'kinematic' (arm) or '1-D' (the paper's loop)",
+    "plant": "a registered arm plant (kinematic, mujoco) or '1-D' (the paper's loop)",
     "controllers": "a non-empty list of controller kinds",
     "surfaces": "1-D only: a non-empty list of 'plane', 'slope', 'sine'",
     "design": "one of 'grid', 'random', 'lhs'",
@@ -87,14 +94,11 @@ SPEC_KEYS = {
 _RANGE_KEYS = ("lin", "log", "n")
 
 
-def _arm_plants() -> tuple[str, ...]:
-    from ..runs import PLANTS
+def arm_plants() -> tuple[str, ...]:
+    """Return the whole-arm plants: every registered ``plant.kind``."""
+    from ..plants.registry import PLANTS
 
-    return tuple(PLANTS)
-
-
-#: The whole-arm plants (:data:`fr5_admittance.runs.PLANTS`).
-ARM_PLANTS = _arm_plants()
+    return tuple(PLANTS.names())
 
 
 @dataclass(frozen=True)
@@ -142,14 +146,15 @@ class Spec:
         origin: where it came from (the file name), used in messages.
         base: the base as given.
         model: ``"arm"`` (whole-arm runs) or ``"paper"`` (the 1-D loop).
-        plant: the plant.
+        plant: the plant (``"1-D"``, or an arm plant; for an arm sweep over ``plant.kind``,
+            the axis's values joined by ``|``).
         controllers: the controller kinds, each a run of every point.
         surfaces: the 1-D surfaces (``()`` for arm sweeps).
         design: ``"grid"``, ``"random"`` or ``"lhs"``.
         samples: points of a random / lhs design (None for a grid).
         seed: seed of the design.
         replicas: runs per point and controller.
-        replica_seeds: the ``sim.seed`` of each replica (arm; ``()`` for the 1-D loop).
+        replica_seeds: the ``sim.seed`` of each replica (``()`` if ``sim.seed`` is an axis).
         allow_unstable: run settings the stability check refuses.
         fixed: ``{key: value}`` settings every run gets, checked.
         axes: the swept settings.
@@ -337,10 +342,10 @@ def _base(origin: str, base: Any, plant: str) -> tuple[str, Path, str, Schema]:
     paper = plant == PAPER_PLANT
     try:
         if paper:
-            from ..commands.paper import settings_schema
+            from ..paper.settings import PAPER_SCHEMA
 
             path = scenario_path(base)
-            schema = settings_schema()
+            schema = PAPER_SCHEMA
         else:
             from ..sim.arm_settings import POLISH_SCHEMA
 
@@ -370,21 +375,26 @@ def parse_spec(table: Mapping[str, Any], origin: str = "spec") -> Spec:
     if "base" not in table:
         raise ConfigError(f"{origin}: base is missing: expected {SPEC_KEYS['base']}")
     base = table["base"]
-    default_plant = PAPER_PLANT if base == PAPER_BASE else ARM_PLANTS[0]
-    plant = table.get("plant", default_plant)
-    plants = (*ARM_PLANTS, PAPER_PLANT)
-    if not isinstance(plant, str):
-        raise ConfigError(f"{origin}: plant = {plant!r} has the wrong type: expected a string")
-    if plant not in plants:
+    arm = arm_plants()
+    plants = (*arm, PAPER_PLANT)
+    given_plant = table.get("plant")
+    if given_plant is not None:
+        if not isinstance(given_plant, str):
+            raise ConfigError(
+                f"{origin}: plant = {given_plant!r} has the wrong type: expected a string"
+            )
+        if given_plant not in plants:
+            raise ConfigError(
+                f"{origin}: plant {given_plant!r} is not known"
+                + _close(given_plant, plants, "one of " + ", ".join(plants))
+            )
+    if base == PAPER_BASE and given_plant not in (None, PAPER_PLANT):
         raise ConfigError(
-            f"{origin}: plant {plant!r} is not known"
-            + _close(plant, plants, "one of " + ", ".join(plants))
+            f"{origin}: base 'paper' is the 1-D loop: plant must be {PAPER_PLANT!r}, "
+            f"not {given_plant!r}"
         )
-    if base == PAPER_BASE and plant != PAPER_PLANT:
-        raise ConfigError(
-            f"{origin}: base 'paper' is the 1-D loop: plant must be {PAPER_PLANT!r}, not {plant!r}"
-        )
-    model, path, text, schema = _base(origin, base, plant)
+    paper = given_plant == PAPER_PLANT or (given_plant is None and base == PAPER_BASE)
+    model, path, text, schema = _base(origin, base, PAPER_PLANT if paper else arm[0])
 
     design = table.get("design", "grid")
     if design not in DESIGNS:
@@ -421,29 +431,34 @@ def parse_spec(table: Mapping[str, Any], origin: str = "spec") -> Spec:
         raise ConfigError(f"{origin}: set = {fixed_raw!r} has the wrong type: expected a table")
     fixed: dict[str, Any] = {}
     for key, value in _flatten_settings(fixed_raw).items():
+        if key == "controller.kind":
+            raise ConfigError(
+                f"{origin}: set.controller.kind: list the controllers in `controllers` instead"
+            )
         setting = _setting(origin, "set", key, schema, base)
         fixed[key] = setting.convert(value, f"{origin}: set.{key}")
+    if PLANT_KEY in fixed and given_plant is not None:
+        raise ConfigError(
+            f"{origin}: plant = {given_plant!r} and set.{PLANT_KEY} = {fixed[PLANT_KEY]!r} both "
+            "name the plant: keep one"
+        )
     try:
         base_config = schema.load(path, values=fixed)
     except Fr5AdmittanceError as error:
         raise ConfigError(f"{origin}: base = {base!r}: {error}") from None
 
     # --- controllers and surfaces ------------------------------------------------------------
-    if model == "paper":
-        from ..sim.paper1d import CONTROLLERS, SURFACES
+    from ..control.registry import controller_kinds
 
-        kinds = CONTROLLERS
-        default_kinds = ["TD+AAC"]
-    else:
-        from ..control import CONTROLLER_KINDS
-
-        kinds = CONTROLLER_KINDS
-        default_kinds = [base_config["controller.kind"]]
+    kinds = controller_kinds()
+    default_kinds = ["TD+AAC"] if model == "paper" else [base_config["controller.kind"]]
     controllers = _names(
         origin, "controllers", table.get("controllers", default_kinds), kinds, ", ".join(kinds)
     )
     surfaces: tuple[str, ...] = ()
     if model == "paper":
+        from ..paper.loop import SURFACES
+
         surfaces = _names(
             origin, "surfaces", table.get("surfaces", ["plane"]), SURFACES, ", ".join(SURFACES)
         )
@@ -471,47 +486,63 @@ def parse_spec(table: Mapping[str, Any], origin: str = "spec") -> Spec:
         setting = _setting(origin, "axes", key, schema, base)
         if key in fixed:
             raise ConfigError(f"{origin}: {key} is both in set and in axes: keep one")
+        if key == PLANT_KEY and given_plant is not None:
+            raise ConfigError(
+                f"{origin}: plant = {given_plant!r} and axes.{PLANT_KEY} both name the plant: "
+                "keep one"
+            )
         axes.append(_axis(origin, key, raw, setting, design))
+
+    # --- the plant ---------------------------------------------------------------------------
+    if model == "paper":
+        plant = PAPER_PLANT
+    elif PLANT_KEY in flat_axes:
+        plant = "|".join(
+            dict.fromkeys(str(v) for a in axes if a.key == PLANT_KEY for v in a.values)
+        )
+    else:
+        plant = given_plant or str(base_config[PLANT_KEY])
 
     # --- replicas and their seeds ------------------------------------------------------------
     seeds: tuple[int, ...] = ()
     given = table.get("replica_seeds")
-    if model == "paper":
-        if replicas != 1 or given is not None:
+    if model == "paper" and (replicas != 1 or given is not None):
+        noisy = "sensor.noise_std" in flat_axes or base_config["sensor.noise_std"] > 0.0
+        if not noisy:
             raise ConfigError(
-                f"{origin}: replicas = {replicas}: the 1-D loop has no noise, so every "
-                "replica would be the same run; expected replicas = 1 and no replica_seeds"
+                f"{origin}: replicas = {replicas}: the 1-D loop without sensor noise "
+                "(sensor.noise_std = 0) is deterministic, so every replica would be the same "
+                "run; expected replicas = 1 and no replica_seeds, or a sensor.noise_std > 0"
             )
-    else:
-        if "sim.seed" in flat_axes and (replicas != 1 or given is not None):
+    if "sim.seed" in flat_axes and (replicas != 1 or given is not None):
+        raise ConfigError(
+            f"{origin}: sim.seed is an axis: the seeds come from it; expected replicas = 1 "
+            "and no replica_seeds"
+        )
+    if given is not None:
+        if not isinstance(given, list):
             raise ConfigError(
-                f"{origin}: sim.seed is an axis: the seeds come from it; expected replicas = 1 "
-                "and no replica_seeds"
+                f"{origin}: replica_seeds = {given!r} has the wrong type: expected a list "
+                "of integers"
             )
-        if given is not None:
-            if not isinstance(given, list):
-                raise ConfigError(
-                    f"{origin}: replica_seeds = {given!r} has the wrong type: expected a list "
-                    "of integers"
-                )
-            if len(given) != replicas:
-                raise ConfigError(
-                    f"{origin}: replica_seeds holds {len(given)} seeds: expected one per "
-                    f"replica ({replicas})"
-                )
-            seeds = tuple(
-                _integer(origin, f"replica_seeds[{i}]", s, 0, MAX_SEED) for i, s in enumerate(given)
+        if len(given) != replicas:
+            raise ConfigError(
+                f"{origin}: replica_seeds holds {len(given)} seeds: expected one per "
+                f"replica ({replicas})"
             )
-            if len(set(seeds)) != len(seeds):
-                raise ConfigError(f"{origin}: replica_seeds repeats a seed: {list(seeds)}")
-        else:
-            first = int(base_config["sim.seed"])
-            if first + replicas - 1 > MAX_SEED:
-                raise ConfigError(
-                    f"{origin}: replicas = {replicas} from sim.seed = {first} passes the "
-                    f"largest seed {MAX_SEED}: give replica_seeds"
-                )
-            seeds = tuple(first + r for r in range(replicas))
+        seeds = tuple(
+            _integer(origin, f"replica_seeds[{i}]", s, 0, MAX_SEED) for i, s in enumerate(given)
+        )
+        if len(set(seeds)) != len(seeds):
+            raise ConfigError(f"{origin}: replica_seeds repeats a seed: {list(seeds)}")
+    elif "sim.seed" not in flat_axes:
+        first = int(base_config["sim.seed"])
+        if first + replicas - 1 > MAX_SEED:
+            raise ConfigError(
+                f"{origin}: replicas = {replicas} from sim.seed = {first} passes the "
+                f"largest seed {MAX_SEED}: give replica_seeds"
+            )
+        seeds = tuple(first + r for r in range(replicas))
 
     spec = Spec(
         origin=origin,

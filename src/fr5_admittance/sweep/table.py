@@ -11,7 +11,9 @@ columns are (axes and their scales, base, controllers) for ``--resume`` and ``--
 
 Columns: one per axis, named by its key; ``controller``, ``surface`` (1-D sweeps),
 ``seed``, ``replica``, ``status``, ``error``, ``wall_s``; every key of ``polish --json``;
-then ``run_index``, ``run_id`` and ``version``.
+then ``run_index``, ``run_id`` and ``version``. The two keys of ``polish --json`` that hold
+objects, ``payload`` and ``plant_info``, are kept as their JSON text (``json.loads`` gives
+the summary's object back; :func:`decode` does it for a row).
 """
 
 from __future__ import annotations
@@ -32,9 +34,11 @@ __all__ = [
     "META_FILE",
     "PARTS_DIR",
     "RESULTS_FILE",
+    "JSON_COLUMNS",
     "TIMING_COLUMNS",
     "ResultsTable",
     "columns_of",
+    "decode",
     "read_meta",
     "read_results",
     "rows_of",
@@ -48,8 +52,27 @@ MERGE_EVERY = 500
 #: Columns that measure time, not the run: they differ between two runs of the same settings.
 TIMING_COLUMNS = ("wall_s", "ticks_per_s", "ik_median_us", "ik_p99_us")
 
+#: Keys of ``polish --json`` holding objects (or null): a column of their JSON text each.
+JSON_COLUMNS = ("payload", "plant_info")
+
 _STRING_KEYS = ("scenario", "robot", "plant", "controller", "status", "status_message", "reason")
 _INT_KEYS = ("status_tick", "ticks", "ticks_planned")
+
+
+def _json_text(value: Any) -> str | None:
+    """A summary's object as JSON text (exact floats: ``json`` writes ``repr``)."""
+    if value is None or isinstance(value, str):
+        return value
+    return json.dumps(value, separators=(",", ":"))
+
+
+def decode(row: dict[str, Any]) -> dict[str, Any]:
+    """Return a table row with its :data:`JSON_COLUMNS` turned back into objects."""
+    out = dict(row)
+    for name in JSON_COLUMNS:
+        if isinstance(out.get(name), str):
+            out[name] = json.loads(out[name])
+    return out
 
 
 def _arrow_type(kind: str):
@@ -82,7 +105,7 @@ def columns_of(spec: Spec) -> list[tuple[str, Any]]:
     for key in SUMMARY_KEYS:
         if key in ("controller", "status"):
             continue
-        if key in _STRING_KEYS:
+        if key in _STRING_KEYS or key in JSON_COLUMNS:
             columns.append((key, pa.string()))
         elif key in _INT_KEYS:
             columns.append((key, pa.int64()))
@@ -106,7 +129,9 @@ def rows_of(rows: list[dict[str, Any]], columns) -> Any:
     data = {}
     for name, kind in columns:
         values = [row.get(name) for row in rows]
-        if pa.types.is_list(kind):
+        if name in JSON_COLUMNS:
+            values = [_json_text(v) for v in values]
+        elif pa.types.is_list(kind):
             values = [None if v is None else [float(x) for x in v] for v in values]
         elif pa.types.is_floating(kind):
             values = [None if v is None else float(v) for v in values]

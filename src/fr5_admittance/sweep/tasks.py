@@ -102,29 +102,36 @@ def arm_row(
     name: str,
     text: str,
     controller: str,
-    plant: str,
     overrides: dict[str, Any],
     allow_unstable: bool = False,
 ) -> dict[str, Any]:
     """Run one whole-arm run with :func:`~fr5_admittance.runs.run_scenario`; return its row.
 
+    The run is ``run_scenario(base, controller, None, overrides)``: what ``polish --json
+    --scenario BASE --controller C --set KEY=VALUE ...`` prints, the plant being one of the
+    overrides (``plant.kind``).
+
     Args:
         name: the base's name (a shipped scenario's, or a file's stem).
         text: the base file's text.
         controller: ``controller.kind``.
-        plant: the plant.
-        overrides: ``{key: value}`` settings on top of the base.
+        overrides: ``{key: value}`` settings on top of the base (``plant.kind`` among them).
         allow_unstable: run settings the stability check refuses.
     """
     from ..runs import SUMMARY_KEYS, run_scenario
 
     start = time.perf_counter()
     row: dict[str, Any] = dict.fromkeys(SUMMARY_KEYS)
-    row.update(scenario=Path(name).stem, plant=plant, controller=controller, error=None)
+    row.update(
+        scenario=Path(name).stem,
+        plant=overrides.get("plant.kind"),
+        controller=controller,
+        error=None,
+    )
     try:
         scenario = _base_file(name, text)
         row.update(
-            run_scenario(scenario, controller, plant, overrides, allow_unstable=allow_unstable)
+            run_scenario(scenario, controller, None, overrides, allow_unstable=allow_unstable)
         )
     except Exception as error:  # the sweep goes on: the run becomes a row saying why
         status = row_status(error)
@@ -139,6 +146,7 @@ def paper_rows(
     items: list[tuple[int, dict[str, Any], str, str]],
     allow_unstable: bool = False,
     engine: str = "batch",
+    changed: tuple[str, ...] = (),
 ) -> list[tuple[int, dict[str, Any]]]:
     """Run a chunk of 1-D runs; return ``[(index, row), ...]``.
 
@@ -147,27 +155,27 @@ def paper_rows(
         items: ``(index, settings, controller, surface)`` of each run.
         allow_unstable: skip the stability check.
         engine: ``"batch"`` (all together, :func:`~.batch1d.batch_rows`) or ``"scalar"``
-            (one by one with :func:`~fr5_admittance.sim.paper1d.simulate`).
+            (one by one with :func:`~fr5_admittance.paper.loop.simulate`).
+        changed: the settings the sweep sets (stability messages name those first).
     """
-    from ..commands.paper import settings_schema
     from ..runs import SUMMARY_KEYS
-    from .batch1d import batch_rows, paper_case, paper_keys, scalar_row
+    from .batch1d import batch_rows, paper_case, scalar_row
+    from .spec import PAPER_PLANT
 
     start = time.perf_counter()
-    keys = paper_keys(settings_schema())
     out: list[tuple[int, dict[str, Any]]] = []
     valid = []
     for index, settings, controller, surface in items:
         try:
             case = paper_case(
-                settings, controller, surface, allow_unstable=allow_unstable, keys=keys
+                settings, controller, surface, allow_unstable=allow_unstable, changed=changed
             )
         except Exception as error:
             status = row_status(error)
             row: dict[str, Any] = dict.fromkeys(SUMMARY_KEYS)
             row.update(
                 scenario=name,
-                plant="1-D",
+                plant=PAPER_PLANT,
                 controller=controller,
                 status=status,
                 status_message=status_meaning(status),
@@ -185,7 +193,7 @@ def paper_rows(
             except Exception as error:
                 status = row_status(error)
                 row = dict.fromkeys(SUMMARY_KEYS)
-                row.update(scenario=name, plant="1-D", controller=case.kind, status=status)
+                row.update(scenario=name, plant=PAPER_PLANT, controller=case.kind, status=status)
                 row["error"] = _error_text(error)
             row["status_message"] = status_meaning(row["status"])
             row["wall_s"] = time.perf_counter() - one
@@ -199,7 +207,7 @@ def paper_rows(
             rows = []
             for _, case in valid:
                 row = dict.fromkeys(SUMMARY_KEYS)
-                row.update(scenario=name, plant="1-D", controller=case.kind, status="failed")
+                row.update(scenario=name, plant=PAPER_PLANT, controller=case.kind, status="failed")
                 row["error"] = _error_text(error)
                 rows.append(row)
         for (index, _), row in zip(valid, rows, strict=True):
