@@ -13,9 +13,9 @@ Three measurements, printed as a table and (``--json``) one JSON object:
    idle workers), and the round trip of an empty task through ``client.map`` /
    ``as_completed`` (500 tasks). A run slower beside another worker than alone means the two
    workers compete for the machine (other jobs, memory bandwidth), not for the sweep.
-3. The 1-D batch engine against the scalar loop (``paper1d.simulate``), per run, CPU time:
-   4096 runs of 5000 ticks (1 ms, 5 s) of each controller on the plane and the sine, against
-   40 of the same runs one by one; target >= 50x.
+3. The 1-D batch engine against the scalar loop (``fr5_admittance.paper.loop.simulate``), per
+   run, CPU time: 4096 runs of 5000 ticks (1 ms, 5 s) of each controller on the plane and the
+   sine, against 40 of the same runs one by one; target >= 50x.
 
     PYTHONPATH=src .venv/bin/python benchmarks/sweep_scaling.py [--json] [--runs 40]
 
@@ -113,24 +113,22 @@ def empty_task_seconds(tasks: int = 500) -> float:
 
 
 def batch_speed(batch_runs: int = 4096, scalar_runs: int = 40) -> list[dict]:
-    from fr5_admittance.commands.paper import settings_schema
     from fr5_admittance.config import scenario_path
-    from fr5_admittance.sweep.batch1d import batch_run, paper_case, paper_keys, scalar_run
+    from fr5_admittance.paper.settings import PAPER_SCHEMA
+    from fr5_admittance.sweep.batch1d import batch_run, paper_case, scalar_run
 
-    schema = settings_schema()
-    keys = paper_keys(schema)
-    base = dict(schema.load(scenario_path("paper")))
-    base.update({keys["dt"]: 1e-3, keys["duration"]: 5.0, keys["steady_window"]: 2.0})
+    base = dict(PAPER_SCHEMA.load(scenario_path("paper")))
+    base.update({"sim.dt": 1e-3, "sim.duration": 5.0, "sim.steady_window": 2.0})
     rng = np.random.default_rng(0)
     rows = []
     for surface in ("plane", "sine"):
-        for kind in ("AC", "AAC", "TD+AAC"):
+        for kind in ("AC", "AAC", "TD+AC", "TD+AAC"):
             cases = []
             for _ in range(batch_runs):
                 s = dict(base)
-                s[keys["stiffness"]] = float(10 ** rng.uniform(3, 5))
-                s[keys["sigma"]] = float(rng.uniform(0.001, 0.1))
-                cases.append(paper_case(s, kind, surface, allow_unstable=True, keys=keys))
+                s["env.stiffness"] = float(10 ** rng.uniform(3, 5))
+                s["controller.sigma"] = float(rng.uniform(0.001, 0.1))
+                cases.append(paper_case(s, kind, surface, allow_unstable=True))
             ticks = cases[0].ticks
             start = time.process_time()
             batch_run(cases)

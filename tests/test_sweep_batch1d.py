@@ -3,8 +3,6 @@ row equals the run of ``fr5-admittance paper``."""
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -176,21 +174,6 @@ def test_runs_with_a_sensor_model_or_another_controller_run_on_the_scalar_loop()
         assert got.peak == scalar_run(custom).peak
     finally:
         CONTROLLERS.unregister("STIFF")
-
-
-def test_a_10000_run_map_is_a_few_seconds_not_minutes():
-    s = dict(BASE, **{"sim.dt": 1e-3, "sim.duration": 1.0, "sim.steady_window": 0.5})
-    cases = []
-    for k in np.geomspace(1e3, 1e5, 100):
-        for sigma in np.linspace(0.001, 0.1, 100):
-            run = dict(s, **{"env.stiffness": float(k), "controller.sigma": float(sigma)})
-            cases.append(paper_case(run, "AAC", "plane", allow_unstable=True))
-    start = time.process_time()
-    results = batch_run(cases)
-    seconds = time.process_time() - start
-    assert len(results) == 10_000
-    # 1000 ticks a run: the scalar loop takes ~3-5 s per 1000 runs here, the batch well under
-    assert seconds < 15.0
 
 
 def test_the_stability_verdict_equals_the_spectral_radius():

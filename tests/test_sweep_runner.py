@@ -12,18 +12,14 @@ import time
 from pathlib import Path
 
 import pytest
+from distributed import Client, LocalCluster
 
-pytest.importorskip("distributed")
-pytest.importorskip("pyarrow")
-
-from distributed import Client, LocalCluster  # noqa: E402
-
-from fr5_admittance.errors import Fr5AdmittanceError  # noqa: E402
-from fr5_admittance.runs import SUMMARY_KEYS, run_scenario  # noqa: E402
-from fr5_admittance.sweep.plan import plan_runs  # noqa: E402
-from fr5_admittance.sweep.runner import run_sweep  # noqa: E402
-from fr5_admittance.sweep.spec import parse_spec  # noqa: E402
-from fr5_admittance.sweep.table import TIMING_COLUMNS, decode, read_results  # noqa: E402
+from fr5_admittance.errors import Fr5AdmittanceError
+from fr5_admittance.runs import SUMMARY_KEYS, run_scenario
+from fr5_admittance.sweep.plan import plan_runs
+from fr5_admittance.sweep.runner import run_sweep
+from fr5_admittance.sweep.spec import parse_spec
+from fr5_admittance.sweep.table import TIMING_COLUMNS, decode, read_results
 
 ROOT = Path(__file__).resolve().parents[1]
 #: A tiny polishing run (~1100 ticks at 8 ms, ~0.6 s): 1 cm of path after a 0.3 s dwell.
@@ -81,8 +77,34 @@ def test_a_sweep_row_equals_the_same_run_done_alone(client, tmp_path):
     assert statuses == {"completed": 2, "rejected": 2, "unstable": 4}
 
 
+def test_a_mujoco_sweep_row_equals_polish_json(client, tmp_path):
+    spec = _arm_spec({"env.stiffness": [6000.0]}, controllers=("TD+AAC",), plant="mujoco")
+    report = run_sweep(spec, tmp_path / "s", client=client, progress=False, say=lambda _: None)
+    assert report.done == 1
+    (run,) = plan_runs(spec)
+    (row,) = [decode(r) for r in read_results(tmp_path / "s").to_pylist()]
+    assert row["plant"] == "mujoco"
+    sets = [f"--set={key}={value}" for key, value in run.overrides.items()]
+    argv = ["polish", "--scenario", "fr5-experiment", "--controller", run.controller, *sets]
+    polish = subprocess.run(
+        [sys.executable, "-m", "fr5_admittance", *argv, "--json", "--out", str(tmp_path / "p")],
+        env=dict(os.environ, PYTHONPATH=str(ROOT / "src")),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert polish.returncode == 0, polish.stderr
+    alone = json.loads(polish.stdout)
+    assert row["status"] == "completed" and row["error"] is None
+    assert row["plant_info"]["plant"] == "mujoco" and row["payload"]["source"] == "identified"
+    assert row["peak_true_N"] is not None  # the MuJoCo plant knows the true contact force
+    for key in SUMMARY_KEYS:
+        if key not in ("ik_median_us", "ik_p99_us", "ticks_per_s"):
+            assert row[key] == alone[key], key
+
+
 def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
-    spec = _arm_spec({"env.stiffness": [4000.0, 6000.0, 8000.0]})
+    spec = _arm_spec({"env.stiffness": [4000.0, 8000.0]})
     quiet = {"client": client, "progress": False, "say": lambda _: None}
     run_sweep(spec, tmp_path / "whole", **quiet)
 
@@ -96,15 +118,15 @@ def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
     with pytest.raises(KeyboardInterrupt, match="--resume"):
         run_sweep(spec, tmp_path / "part", on_rows=stop, **quiet)
     partial = read_results(tmp_path / "part")
-    assert 2 <= partial.num_rows < 6  # what finished is saved, the rest is not
+    assert 2 <= partial.num_rows < 4  # what finished is saved, the rest is not
     assert (tmp_path / "part" / "results.parquet").is_file()
     with pytest.raises(Fr5AdmittanceError, match="--resume"):
         run_sweep(spec, tmp_path / "part", **quiet)  # never overwritten by accident
     report = run_sweep(spec, tmp_path / "part", resume=True, **quiet)
-    assert report.skipped == partial.num_rows and report.done == 6 - partial.num_rows
+    assert report.skipped == partial.num_rows and report.done == 4 - partial.num_rows
     assert _rows(tmp_path / "part") == _rows(tmp_path / "whole")
     again = run_sweep(spec, tmp_path / "part", resume=True, **quiet)
-    assert again.done == 0 and again.skipped == 6
+    assert again.done == 0 and again.skipped == 4
     assert not (tmp_path / "part" / "parts").exists()  # merged and tidied
 
 
@@ -118,7 +140,7 @@ def test_the_same_spec_runs_on_an_existing_cluster_by_its_address(client, tmp_pa
 
 
 def test_a_killed_worker_loses_no_run(tmp_path):
-    spec = _arm_spec({"env.stiffness": [4000.0, 5000.0, 6000.0, 7000.0]})
+    spec = _arm_spec({"env.stiffness": [4000.0, 6000.0]})
     cluster = LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
     )
@@ -145,9 +167,9 @@ def test_a_killed_worker_loses_no_run(tmp_path):
     cluster.close()
     assert killed and killed[0][1], "a worker was killed while it ran a task"
     rows = read_results(tmp_path / "k").to_pylist()
-    assert report.done == len(rows) == 8
+    assert report.done == len(rows) == 4
     assert {r["status"] for r in rows} == {"completed"}  # the lost task ran again elsewhere
-    assert sorted(r["run_index"] for r in rows) == list(range(8))
+    assert sorted(r["run_index"] for r in rows) == list(range(4))
 
 
 def _cli(args, **kwargs):

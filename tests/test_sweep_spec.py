@@ -66,6 +66,19 @@ def test_the_plant_comes_from_the_spec_the_base_or_an_axis():
     assert swept.plant == "kinematic|mujoco" and swept.count() == 2
 
 
+def test_a_plant_whose_package_is_missing_is_refused_before_anything_runs(monkeypatch):
+    from fr5_admittance.sweep import spec as spec_module
+
+    # MuJoCo is installed here: point the check at a module that is not, to see its refusal
+    monkeypatch.setitem(spec_module._PLANT_PACKAGES, "mujoco", ("no_such_module_13", "mujoco"))
+    message = _error({**ARM, "plant": "mujoco"})
+    assert "plant 'mujoco' needs the 'no_such_module_13' package" in message
+    assert "pip install -e '.[mujoco]'" in message
+    swept = {**ARM, "axes": {"plant.kind": ["kinematic", "mujoco"]}}
+    assert "needs the 'no_such_module_13' package" in _error(swept)
+    parse_spec(ARM, "s.toml")  # the kinematic plant needs nothing more
+
+
 @pytest.mark.parametrize(
     ("change", "expected"),
     [

@@ -22,8 +22,9 @@ from .spec import PLANT_KEY, Spec
 __all__ = [
     "ARM_SETUP_SECONDS",
     "BATCH_RUN_TICK_SECONDS",
-    "MUJOCO_TICK_SECONDS",
     "BATCH_TICK_SECONDS",
+    "MUJOCO_SETUP_SECONDS",
+    "MUJOCO_TICK_SECONDS",
     "SCALAR_TICK_SECONDS",
     "Run",
     "SweepEstimate",
@@ -36,8 +37,12 @@ __all__ = [
 #: Seconds a whole-arm run spends before its first tick (robot, IK and reachability checks),
 #: about, measured on a 2-core machine (fr5-experiment: 0.3-0.4 s).
 ARM_SETUP_SECONDS = 0.4
-#: Seconds one tick of a MuJoCo-plant run takes beyond a kinematic one, about [s].
-MUJOCO_TICK_SECONDS = 4e-4
+#: Seconds one tick of a MuJoCo-plant run takes beyond a kinematic one, and seconds its
+#: set-up takes beyond a kinematic one's (building the model, identifying the tool's payload
+#: from static poses), about: a 1100-tick run measured 1.2 s kinematic, 2.5 s on MuJoCo
+#: without the identification, 4-5 s with it, on a loaded 2-core machine.
+MUJOCO_TICK_SECONDS = 1e-3
+MUJOCO_SETUP_SECONDS = 2.5
 #: Seconds one tick of the scalar 1-D loop takes, about (measured 2-6 us).
 SCALAR_TICK_SECONDS = 4e-6
 #: Seconds one tick of a 1-D batch chunk costs whatever its size, and per run in it, about
@@ -176,10 +181,11 @@ def _arm_seconds(spec: Spec, run: Run) -> float:
         path = plan_path(run.settings, workpiece_from(run.settings))
     except Exception:  # refused settings: the run ends in its set-up
         return 0.05
-    tick = ARM_TICK_SECONDS
+    tick, setup = ARM_TICK_SECONDS, ARM_SETUP_SECONDS
     if run.settings.get(PLANT_KEY) == "mujoco":
         tick += MUJOCO_TICK_SECONDS
-    return len(path) * tick + ARM_SETUP_SECONDS
+        setup += MUJOCO_SETUP_SECONDS
+    return len(path) * tick + setup
 
 
 def _on_arrays(run: Run) -> bool:

@@ -213,6 +213,10 @@ def _failed_rows(spec: Spec, runs: list[Run], error: BaseException) -> list[dict
     return rows
 
 
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'' if n == 1 else 's'}"
+
+
 def run_sweep(
     spec: Spec,
     out: str | Path,
@@ -266,9 +270,9 @@ def run_sweep(
     planned_workers = workers or os.cpu_count() or 1
     estimate = estimate_sweep(spec, pending, planned_workers, engine)
     say(
-        f"sweep {spec.origin}: {len(runs)} runs ({spec.points()} points x "
-        f"{len(spec.controllers)} controllers"
-        + (f" x {len(spec.surfaces)} surfaces" if spec.surfaces else "")
+        f"sweep {spec.origin}: {len(runs)} runs ({_count(spec.points(), 'point')} x "
+        + _count(len(spec.controllers), "controller")
+        + (f" x {_count(len(spec.surfaces), 'surface')}" if spec.surfaces else "")
         + (f" x {spec.replicas} replicas" if spec.replicas > 1 else "")
         + ")"
         + (f", {skipped} already in {table.path}" if skipped else "")

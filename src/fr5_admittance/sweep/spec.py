@@ -94,6 +94,24 @@ SPEC_KEYS = {
 _RANGE_KEYS = ("lin", "log", "n")
 
 
+#: Plants whose package is an optional extra: plant -> (module, extra).
+_PLANT_PACKAGES = {"mujoco": ("mujoco", "mujoco")}
+
+
+def _check_plant_package(origin: str, plant: str) -> None:
+    """Refuse a plant whose package is not installed here, before anything runs."""
+    import importlib.util
+
+    if plant not in _PLANT_PACKAGES:
+        return
+    module, extra = _PLANT_PACKAGES[plant]
+    if importlib.util.find_spec(module) is None:
+        raise ConfigError(
+            f"{origin}: plant {plant!r} needs the {module!r} package, which is not installed "
+            f"here: pip install -e '.[{extra}]' (and on every worker of a --scheduler cluster)"
+        )
+
+
 def arm_plants() -> tuple[str, ...]:
     """Return the whole-arm plants: every registered ``plant.kind``."""
     from ..plants.registry import PLANTS
@@ -502,6 +520,8 @@ def parse_spec(table: Mapping[str, Any], origin: str = "spec") -> Spec:
         )
     else:
         plant = given_plant or str(base_config[PLANT_KEY])
+    for name in plant.split("|"):
+        _check_plant_package(origin, name)
 
     # --- replicas and their seeds ------------------------------------------------------------
     seeds: tuple[int, ...] = ()
