@@ -15,7 +15,9 @@ Three measurements, printed as a table and (``--json``) one JSON object:
    workers compete for the machine (other jobs, memory bandwidth), not for the sweep.
 3. The 1-D batch engine against the scalar loop (``fr5_admittance.paper.loop.simulate``), per
    run, CPU time: 4096 runs of 5000 ticks (1 ms, 5 s) of each controller on the plane and the
-   sine, against 40 of the same runs one by one; target >= 50x.
+   sine, against 40 of the same runs one by one; target >= 50x. Then a 10,000-run 1-D map
+   (stiffness x sigma x control period, AAC) through ``run_sweep`` on 2 workers, wall time,
+   against the scalar loop's CPU time on 100 of its runs, scaled to all 10,000.
 
     PYTHONPATH=src .venv/bin/python benchmarks/sweep_scaling.py [--json] [--runs 40]
 
@@ -153,6 +155,63 @@ def batch_speed(batch_runs: int = 4096, scalar_runs: int = 40) -> list[dict]:
     return rows
 
 
+def map_seconds(workers: int = 2, sample: int = 100) -> dict:
+    """A 10,000-run 1-D map (stiffness x sigma x control period, AAC) through ``run_sweep``.
+
+    Wall time of the whole sweep on a fresh local cluster (its start included), and the
+    scalar loop's CPU time on ``sample`` of its runs, scaled to all of them.
+    """
+    from fr5_admittance.sweep.batch1d import paper_case, scalar_run
+    from fr5_admittance.sweep.plan import plan_runs
+    from fr5_admittance.sweep.runner import run_sweep
+    from fr5_admittance.sweep.spec import parse_spec
+
+    spec = parse_spec(
+        {
+            "base": "paper",
+            "controllers": ["AAC"],
+            "allow_unstable": True,
+            "set": {"sim.duration": 2.0, "sim.steady_window": 1.0},
+            "axes": {
+                "env.stiffness": {"log": [1e3, 1e5], "n": 20},
+                "controller.sigma": {"log": [1e-4, 1e-1], "n": 25},
+                "sim.dt": {"log": [2e-4, 5e-3], "n": 20},
+            },
+        },
+        "benchmark-map",
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        report = run_sweep(
+            spec, Path(tmp) / "map", workers=workers, progress=False, say=lambda _: None
+        )
+        seconds = time.perf_counter() - start
+    runs = plan_runs(spec)
+    ticks = sum(round(r.settings["sim.duration"] / r.settings["sim.dt"]) for r in runs)
+    rng = np.random.default_rng(1)
+    picked = [runs[i] for i in rng.choice(len(runs), size=sample, replace=False)]
+    cases = []
+    for run in picked:
+        try:
+            cases.append(paper_case(run.settings, run.controller, run.surface, allow_unstable=True))
+        except Exception:  # refused (sigma past the Routh bound): no loop to run
+            continue
+    start = time.process_time()
+    for case in cases:
+        scalar_run(case, keep=False)
+    scalar = (time.process_time() - start) / max(1, len(cases))
+    return {
+        "runs": report.runs,
+        "statuses": report.statuses,
+        "run_ticks": ticks,
+        "workers": workers,
+        "sweep_wall_s": seconds,
+        "scalar_s_per_run_sampled": scalar,
+        "scalar_sampled_runs": len(cases),
+        "scalar_all_runs_s": scalar * len(runs),
+    }
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -185,6 +244,8 @@ def main() -> int:
         }
         result["empty_task_s"] = empty_task_seconds()
     result["batch_1d"] = [] if args.skip_1d else batch_speed()
+    if not args.skip_1d:
+        result["map_10000"] = map_seconds()
     if args.json:
         print(json.dumps(result, indent=2))
         return 0
@@ -210,6 +271,13 @@ def main() -> int:
         )
     if not result["batch_1d"]:
         return 0
+    m = result["map_10000"]
+    print(
+        f"a {m['runs']}-run 1-D map ({m['run_ticks']:.3g} run-ticks) on {m['workers']} workers: "
+        f"{m['sweep_wall_s']:.1f} s wall, cluster start included; the scalar loop "
+        f"{m['scalar_s_per_run_sampled'] * 1e3:.1f} ms CPU a run on {m['scalar_sampled_runs']} of "
+        f"them, {m['scalar_all_runs_s']:.0f} s for all"
+    )
     print("1-D batch engine against the scalar loop (CPU time per run):")
     print("| surface | controller | ticks | batch [ns/run-tick] | scalar [us/tick] | speedup |")
     print("|---|---|---|---|---|---|")

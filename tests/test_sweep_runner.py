@@ -210,6 +210,12 @@ def test_the_command_line_sweeps_a_1d_map_and_draws_it(tmp_path, capsys):
     assert Path(capsys.readouterr().out.strip()).is_file()
     assert main([*argv, "--metric", "rms"]) == 2
     assert "did you mean 'rms_N'?" in capsys.readouterr().err
+    figure = tmp_path / "docs" / "band.png"  # one map to a chosen file, the first two axes
+    plot = ["sweep", "--plot", str(out), "--metric", "steady_state_band_N"]
+    assert main([*plot, "--figure", str(figure)]) == 0
+    assert capsys.readouterr().out.strip() == str(figure) and figure.stat().st_size > 0
+    assert main(["sweep", "--plot", str(out), "--figure", str(figure)]) == 2
+    assert "give its --metric" in capsys.readouterr().err
 
 
 def test_ctrl_c_on_the_command_line_keeps_the_finished_rows_and_resume_does_the_rest(tmp_path):

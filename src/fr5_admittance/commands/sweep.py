@@ -1,7 +1,7 @@
 """``fr5-admittance sweep``: robustness maps, a spec's runs on Dask distributed into Parquet.
 
     fr5-admittance sweep SPEC.toml [--workers N | --scheduler ADDRESS] [--out DIR] [--resume]
-    fr5-admittance sweep --plot DIR [--x KEY --y KEY] [--metric M] [--agg max]
+    fr5-admittance sweep --plot DIR [--x KEY --y KEY] [--metric M] [--agg max] [--figure PNG]
 
 SPEC names a base (a shipped arm scenario, a TOML file, or "paper" for the paper's 1-D
 loop), the controllers, a design (grid, random, lhs) and its axes, each a --set key of the
@@ -42,7 +42,19 @@ def _plot(args: argparse.Namespace) -> int:
     folder = Path(args.plot)
     if (args.x is None) != (args.y is None):
         raise ConfigError("--x and --y go together: give both, or neither for the first two axes")
-    if args.metric is None:
+    if args.figure is not None:
+        if args.metric is None:
+            raise ConfigError("--figure draws one map: give its --metric")
+        figure = Path(args.figure)
+        if figure.suffix.lower() != ".png":
+            raise ConfigError(f"--figure {str(figure)!r}: expected a .png file")
+        x, y = args.x, args.y
+        if x is None:
+            from ..sweep.maps import default_axes
+
+            x, y = default_axes(folder)
+        written = [plot_map(folder, x, y, args.metric, agg=args.agg, out=figure)]
+    elif args.metric is None:
         written = write_maps(folder, args.x, args.y, MAP_METRICS, args.agg)
         if not written:
             raise ConfigError(
@@ -165,6 +177,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--y", help="--plot: the column along y (default: the second axis)")
     parser.add_argument(
         "--metric", help="--plot: status or a number column (default: status, overshoot, band, RMS)"
+    )
+    parser.add_argument(
+        "--figure", metavar="PNG", help="--plot: write the one map (--metric) to this file"
     )
     parser.add_argument(
         "--agg",

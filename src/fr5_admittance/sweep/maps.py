@@ -27,7 +27,7 @@ from .._output import safe_name
 from ..errors import ConfigError
 from .table import read_meta, read_results
 
-__all__ = ["AGGREGATES", "MAP_METRICS", "STATUS_COLORS", "plot_map", "write_maps"]
+__all__ = ["AGGREGATES", "MAP_METRICS", "STATUS_COLORS", "default_axes", "plot_map", "write_maps"]
 
 #: The maps a sweep draws by default.
 MAP_METRICS = ("status", "overshoot_N", "steady_state_band_N", "rms_N")
@@ -383,6 +383,25 @@ def _dt_key(meta: dict, x: str, y: str) -> str | None:
     return None
 
 
+def _number_axes(folder: Path) -> list[str]:
+    meta = read_meta(folder) or {}
+    return [a["key"] for a in meta.get("axes", []) if a.get("kind", "float") in ("float", "int")]
+
+
+def default_axes(folder: str | Path) -> tuple[str, str]:
+    """Return the first two number axes of the sweep in ``folder`` (the maps' x and y).
+
+    Raises:
+        ConfigError: the sweep has fewer than two number axes.
+    """
+    axes = _number_axes(Path(folder))
+    if len(axes) < 2:
+        raise ConfigError(
+            f"{str(folder)!r} holds a sweep of fewer than two number axes: give --x and --y"
+        )
+    return axes[0], axes[1]
+
+
 def write_maps(
     folder: str | Path,
     x: str | None = None,
@@ -396,9 +415,8 @@ def write_maps(
     (none for a sweep of fewer than two number axes).
     """
     folder = Path(folder)
-    meta = read_meta(folder) or {}
-    axes = [a["key"] for a in meta.get("axes", []) if a.get("kind", "float") in ("float", "int")]
     if x is None or y is None:
+        axes = _number_axes(folder)
         if len(axes) < 2:
             return []
         x, y = axes[0], axes[1]
