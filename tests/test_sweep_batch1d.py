@@ -129,6 +129,7 @@ def test_batch_rows_equal_scalar_rows_but_for_the_timing():
     assert all(r["peak_true_N"] == r["peak_N"] for r in scalar)  # exact readings
 
 
+@pytest.mark.slow  # 16 runs on arrays one by one: the 100-run test covers the arrays
 def test_chunks_of_one_period_and_mixed_chunks_agree():
     cases = _random_cases(16, seed=9)
     together = batch_run(cases, scalar_below=0)  # on arrays, however small the groups

@@ -77,6 +77,7 @@ def test_a_sweep_row_equals_the_same_run_done_alone(client, tmp_path):
     assert statuses == {"completed": 2, "rejected": 2, "unstable": 4}
 
 
+@pytest.mark.slow  # two MuJoCo runs with the payload identified, one in a new process
 def test_a_mujoco_sweep_row_equals_polish_json(client, tmp_path):
     spec = _arm_spec({"env.stiffness": [6000.0]}, controllers=("TD+AAC",), plant="mujoco")
     report = run_sweep(spec, tmp_path / "s", client=client, progress=False, say=lambda _: None)
@@ -130,41 +131,25 @@ def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
     assert not (tmp_path / "part" / "parts").exists()  # merged and tidied
 
 
-def test_the_same_spec_runs_on_an_existing_cluster_by_its_address(client, tmp_path):
-    spec = _arm_spec({"env.stiffness": [6000.0]}, controllers=("AC",))
-    address = client.scheduler.address
-    report = run_sweep(spec, tmp_path / "s", scheduler=address, progress=False, say=lambda _: None)
-    assert report.done == 1 and report.workers == 2
-    assert read_results(tmp_path / "s").column("status").to_pylist() == ["completed"]
-    assert client.run(os.getpid)  # the cluster is still up: a sweep closes only its own
-
-
 def test_a_killed_worker_loses_no_run(tmp_path):
+    from distributed import default_client
+
     spec = _arm_spec({"env.stiffness": [4000.0, 6000.0]})
-    cluster = LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
-    )
     killed = []
-    with Client(cluster) as client:
 
-        def kill_one(rows):
-            if killed:
-                return
-            busy = [w for w, keys in client.processing().items() if keys]
-            pids = client.run(os.getpid)
-            victim = busy[0] if busy else next(iter(pids))
-            killed.append((victim, client.processing()[victim]))
-            os.kill(pids[victim], signal.SIGKILL)
+    def kill_one(rows):
+        if killed:
+            return
+        client = default_client()  # the sweep's own LocalCluster (workers=2)
+        busy = [w for w, keys in client.processing().items() if keys]
+        pids = client.run(os.getpid)
+        victim = busy[0] if busy else next(iter(pids))
+        killed.append((victim, client.processing()[victim]))
+        os.kill(pids[victim], signal.SIGKILL)
 
-        report = run_sweep(
-            spec,
-            tmp_path / "k",
-            client=client,
-            on_rows=kill_one,
-            progress=False,
-            say=lambda _: None,
-        )
-    cluster.close()
+    report = run_sweep(
+        spec, tmp_path / "k", workers=2, on_rows=kill_one, progress=False, say=lambda _: None
+    )
     assert killed and killed[0][1], "a worker was killed while it ran a task"
     rows = read_results(tmp_path / "k").to_pylist()
     assert report.done == len(rows) == 4
@@ -180,7 +165,9 @@ def _cli(args, **kwargs):
     )
 
 
-def test_the_command_line_sweeps_a_1d_map_and_draws_it(tmp_path, capsys):
+def test_the_command_line_sweeps_a_1d_map_on_a_cluster_by_its_address_and_draws_it(
+    client, tmp_path, capsys
+):
     from fr5_admittance.cli import main
 
     spec = tmp_path / "p.toml"
@@ -191,11 +178,13 @@ def test_the_command_line_sweeps_a_1d_map_and_draws_it(tmp_path, capsys):
         '"controller.sigma" = {log = [1e-3, 1.0], n = 3}\n'
     )
     out = tmp_path / "s"
-    process = _cli([str(spec), "--workers", "1", "--out", str(out), "--json"])
-    stdout, stderr = process.communicate(timeout=120)
-    assert process.returncode == 0, stderr
+    address = client.scheduler.address
+    assert main(["sweep", str(spec), "--scheduler", address, "--out", str(out), "--json"]) == 0
+    captured = capsys.readouterr()
+    stdout, stderr = captured.out, captured.err
     report = json.loads(stdout)
-    assert report["runs"] == report["done"] == 9
+    assert report["runs"] == report["done"] == 9 and report["workers"] == 2
+    assert client.run(os.getpid)  # the cluster is still up: a sweep closes only its own
     # sigma >= dt*b/m is refused; at 20 ms the admittance loop itself runs away
     assert report["statuses"] == {"completed": 4, "diverged": 3, "rejected": 2}
     assert {Path(p).name for p in report["maps"]} == {
@@ -218,6 +207,7 @@ def test_the_command_line_sweeps_a_1d_map_and_draws_it(tmp_path, capsys):
     assert "give its --metric" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # two command-line sweeps, each starting its own local cluster
 def test_ctrl_c_on_the_command_line_keeps_the_finished_rows_and_resume_does_the_rest(tmp_path):
     spec = tmp_path / "slow.toml"
     spec.write_text(  # 6 tasks (one per period) of two 100k-tick runs, about 0.5 s each

@@ -491,6 +491,7 @@ class _Signals:
         distinct, self.surface_of = _unique(surf)
         self.surfaces = [_surface_of(row) for row in distinct]
         self.stiff = np.array([(c.k_mean, c.k_amp, c.k_period) for c in cases])
+        self._distinct()
         self.f_d = np.array([c.f_d for c in cases])
         self.has_td = np.array([c.shaped for c in cases])
         td = np.array([(c.f_d, c.r, c.h0) for c in cases], dtype=float)
@@ -512,6 +513,15 @@ class _Signals:
         self.f_d = self.f_d[alive]
         self.has_td = self.has_td[alive]
         self.td_of = self.td_of[alive]
+        self._distinct()
+
+    def _distinct(self) -> None:
+        """Find what the present runs share (once, not every block)."""
+        present = bool(self.stiff.size)
+        self._used = np.unique(self.surface_of)
+        self._one_stiffness = present and len(_unique(self.stiff)[0]) == 1
+        self._periods, period_of = np.unique(self.stiff[:, 2], return_inverse=True)
+        self._period_of = period_of.reshape(-1)
 
     def block(self, i0: int, i1: int):
         """Return ``(x_e, k_e, setpoint)`` for ticks ``i0 .. i1 - 1`` (see the class doc)."""
@@ -520,7 +530,7 @@ class _Signals:
 
     def _surface(self, t: np.ndarray) -> np.ndarray:
         """``x_e(t)`` of every present run."""
-        used = np.unique(self.surface_of)
+        used = self._used
         if used.size == 1:
             return surface_position(self.surfaces[int(used[0])], t)[:, None]
         columns = np.empty((t.size, len(self.surfaces)))
@@ -534,16 +544,16 @@ class _Signals:
         if not np.any(amp != 0.0):
             return mean[None, :].copy()  # k0 + 0.0 * sin(...) = k0
         times = t.tolist()
-        periods, period_of = np.unique(period, return_inverse=True)
+        periods, period_of = self._periods, self._period_of
         basis = np.empty((t.size, periods.size))
         for p, value in enumerate(periods.tolist()):
             omega = 2.0 * math.pi / value  # PaperStiffness._omega
             basis[:, p] = [math.sin(omega * ti) for ti in times]
-        if len(_unique(self.stiff)[0]) == 1:
+        if self._one_stiffness:
             return mean[0] + amp[0] * basis[:, :1]
         if periods.size == 1:
             return _Scaled(mean, amp, basis[:, 0])
-        return mean[None, :] + amp[None, :] * basis[:, period_of.reshape(-1)]
+        return mean[None, :] + amp[None, :] * basis[:, period_of]
 
     def _setpoint(self, size: int) -> np.ndarray:
         """The setpoint the inner controller sees: the desired force, or the TD's output."""
@@ -660,9 +670,11 @@ def _run_group(
     ideal = np.array([c.ideal for c in cases], dtype=bool)
     delay = np.array([c.delay for c in cases], dtype=int)
     window_start = np.array([c.window_start for c in cases], dtype=int)
+    # max |x_e| over the run, once per distinct surface (a sine costs a pass over the ticks)
+    reach = [_max_abs_surface(surface, ticks, dt) for surface in signals.surfaces]
     limits = np.array(
         [
-            DIVERGENCE_DISTANCE + c.gap + _max_abs_surface(signals.surfaces[u], ticks, dt)
+            DIVERGENCE_DISTANCE + c.gap + reach[u]
             for c, u in zip(cases, signals.surface_of.tolist(), strict=True)
         ]
     )
