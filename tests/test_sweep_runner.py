@@ -107,7 +107,9 @@ def test_a_mujoco_sweep_row_equals_polish_json(client, tmp_path):
 def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
     spec = _arm_spec({"env.stiffness": [4000.0, 8000.0]})
     quiet = {"client": client, "progress": False, "say": lambda _: None}
-    run_sweep(spec, tmp_path / "whole", **quiet)
+    # the uninterrupted sweep on a local cluster of its own (what the command line starts)
+    whole = run_sweep(spec, tmp_path / "whole", workers=2, progress=False, say=lambda _: None)
+    assert whole.done == 4 and whole.workers == 2
 
     seen = []
 
@@ -132,24 +134,31 @@ def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
 
 
 def test_a_killed_worker_loses_no_run(tmp_path):
-    from distributed import default_client
-
     spec = _arm_spec({"env.stiffness": [4000.0, 6000.0]})
-    killed = []
-
-    def kill_one(rows):
-        if killed:
-            return
-        client = default_client()  # the sweep's own LocalCluster (workers=2)
-        busy = [w for w, keys in client.processing().items() if keys]
-        pids = client.run(os.getpid)
-        victim = busy[0] if busy else next(iter(pids))
-        killed.append((victim, client.processing()[victim]))
-        os.kill(pids[victim], signal.SIGKILL)
-
-    report = run_sweep(
-        spec, tmp_path / "k", workers=2, on_rows=kill_one, progress=False, say=lambda _: None
+    cluster = LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
     )
+    killed = []
+    with Client(cluster) as client:
+
+        def kill_one(rows):
+            if killed:
+                return
+            busy = [w for w, keys in client.processing().items() if keys]
+            pids = client.run(os.getpid)
+            victim = busy[0] if busy else next(iter(pids))
+            killed.append((victim, client.processing()[victim]))
+            os.kill(pids[victim], signal.SIGKILL)
+
+        report = run_sweep(
+            spec,
+            tmp_path / "k",
+            client=client,
+            on_rows=kill_one,
+            progress=False,
+            say=lambda _: None,
+        )
+    cluster.close()
     assert killed and killed[0][1], "a worker was killed while it ran a task"
     rows = read_results(tmp_path / "k").to_pylist()
     assert report.done == len(rows) == 4
