@@ -63,7 +63,7 @@ def _random_settings(rng: np.random.Generator) -> tuple[dict, str, str]:
 
 
 def _random_cases(count: int, seed: int):
-    """Random runs over every feature of the loop; about a fifth of them diverge."""
+    """Random runs over every feature of the loop; some diverge (13 of the 100 of seed 2026)."""
     rng = np.random.default_rng(seed)
     cases = []
     while len(cases) < count:
