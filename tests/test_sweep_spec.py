@@ -56,6 +56,27 @@ def test_a_valid_spec_is_read():
     assert noisy.replica_seeds == (0, 1) and noisy.count() == 3 * 2
 
 
+def test_the_issues_example_form_is_accepted():
+    import tomllib
+
+    text = """
+base = "fr5-experiment"          # shipped scenario name, TOML path, or "paper"
+plant = "kinematic"
+controllers = ["AC", "TD+AAC"]
+design = "grid"                  # grid | random | lhs
+samples = 100                    # random / lhs
+seed = 1
+replicas = 1
+[axes]
+"env.stiffness" = [3000, 6000, 12000]
+"controller.b" = { log = [10, 100], n = 5 }
+"path.feed" = { lin = [0.01, 0.05], n = 3 }
+"""
+    spec = parse_spec(tomllib.loads(text), "example.toml")
+    assert spec.design == "grid" and spec.samples is None  # a grid runs every combination
+    assert spec.count() == 3 * 5 * 3 * 2
+
+
 def test_the_plant_comes_from_the_spec_the_base_or_an_axis():
     mujoco = parse_spec({**ARM, "plant": "mujoco"}, "s.toml")
     assert mujoco.plant == "mujoco"
@@ -85,7 +106,7 @@ def test_a_plant_whose_package_is_missing_is_refused_before_anything_runs(monkey
         ({"desgin": "grid"}, "unknown key 'desgin'; did you mean 'design'?"),
         ({"design": "latin"}, "design = 'latin' is not allowed"),
         ({"design": "lhs"}, "design = 'lhs' needs samples"),
-        ({"samples": 10}, "samples is for design = 'random' or 'lhs'"),
+        ({"samples": 0}, "samples = 0 is not allowed: expected an integer >= 1"),
         ({"replicas": 0}, "replicas = 0 is not allowed: expected an integer >= 1"),
         ({"replicas": "2"}, "replicas = '2' has the wrong type: expected an integer"),
         ({"seed": -1}, "seed = -1 is not allowed"),

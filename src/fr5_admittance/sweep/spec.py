@@ -11,7 +11,7 @@ allowed. A spec looks like::
                                      # plant.kind by default), or "1-D" (the default for "paper")
     controllers = ["AC", "TD+AAC"]   # default: the base's controller.kind ("TD+AAC" for 1-D)
     design = "grid"                  # grid | random | lhs
-    samples = 100                    # random / lhs only: the number of points
+    samples = 100                    # random / lhs: the number of points (a grid ignores it)
     seed = 0                         # seed of the random / lhs design
     replicas = 1                     # runs per point and controller, each its own sim.seed
     replica_seeds = [1, 2, 3]        # optional: the sim.seed of each replica
@@ -83,7 +83,7 @@ SPEC_KEYS = {
     "controllers": "a non-empty list of controller kinds",
     "surfaces": "1-D only: a non-empty list of 'plane', 'slope', 'sine'",
     "design": "one of 'grid', 'random', 'lhs'",
-    "samples": "random / lhs: an integer >= 1",
+    "samples": "random / lhs: an integer >= 1 (checked, then unused by a grid)",
     "seed": f"an integer in [0, {MAX_SEED}]",
     "replicas": "an integer >= 1",
     "replica_seeds": "a list of integers, one per replica",
@@ -426,11 +426,10 @@ def parse_spec(table: Mapping[str, Any], origin: str = "spec") -> Spec:
         )
     samples = table.get("samples")
     if design == "grid":
+        # checked, then unused: a grid runs every combination of the axes
         if samples is not None:
-            raise ConfigError(
-                f"{origin}: samples is for design = 'random' or 'lhs'; a grid runs every "
-                "combination of the axes"
-            )
+            _integer(origin, "samples", samples, 1)
+        samples = None
     else:
         if samples is None:
             raise ConfigError(f"{origin}: design = {design!r} needs samples, the number of points")
