@@ -4,7 +4,9 @@ Three measurements, printed as a table and (``--json``) one JSON object:
 
 1. Parallel efficiency: the same 40-run whole-arm sweep (``fr5-experiment``, the paper's
    polishing experiment, ~1-1.5 s a run: 10 noise seeds x AC, AAC, TD+AAC, TD+AC) on a local
-   cluster of 1 worker, then of 2; efficiency = T1 / (2 T2), target >= 0.8. The clusters are
+   cluster of 1 worker, then of 2, in ``--rounds`` interleaved rounds (1, 2, 1, 2, ...: a
+   machine that changes speed from one minute to the next weighs on both); efficiency =
+   sum T1 / (2 sum T2), target >= 0.8, and each round's. The clusters are
    started and every worker has loaded the robot (a warm-up run) before the clock starts;
    the clock covers what ``run_sweep`` does: plan, estimate, submit, collect, write Parquet.
 2. Scheduling overhead per run: of that 2-worker sweep, ``(2 T2 - sum of the runs' own wall
@@ -216,25 +218,38 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--runs", type=int, default=40, help="runs of the arm sweep")
+    parser.add_argument(
+        "--rounds", type=int, default=2, help="arm sweeps: rounds of 1 worker then 2 (pooled)"
+    )
     parser.add_argument("--skip-arm", action="store_true", help="only the 1-D engine")
     parser.add_argument("--skip-1d", action="store_true", help="only the arm sweeps")
     args = parser.parse_args()
     result: dict = {"cpus": os.cpu_count(), "load_average": os.getloadavg()}
     if not args.skip_arm:
         spec = arm_spec(args.runs)
+        ones, twos = [], []
         with tempfile.TemporaryDirectory() as tmp:
-            t1, rows1 = sweep_seconds(spec, 1, Path(tmp) / "one")
-            t2, rows2 = sweep_seconds(spec, 2, Path(tmp) / "two")
+            for r in range(args.rounds):  # 1 worker, 2 workers, 1, 2, ...: the same minutes
+                ones.append(sweep_seconds(spec, 1, Path(tmp) / f"one-{r}"))
+                twos.append(sweep_seconds(spec, 2, Path(tmp) / f"two-{r}"))
+        t1, t2 = sum(t for t, _ in ones), sum(t for t, _ in twos)
+        rows1 = [row for _, rows in ones for row in rows]
+        rows2 = [row for _, rows in twos for row in rows]
         own1 = sum(r["wall_s"] for r in rows1)
         own = sum(r["wall_s"] for r in rows2)
         result["arm"] = {
-            "runs": len(rows2),
+            "runs": len(rows2) // args.rounds,
+            "rounds": args.rounds,
             "statuses": sorted({r["status"] for r in rows2}),
             "run_wall_s_median_one_worker": float(np.median([r["wall_s"] for r in rows1])),
             "run_wall_s_median": float(np.median([r["wall_s"] for r in rows2])),
             "run_wall_s_min": float(min(r["wall_s"] for r in rows2)),
-            "one_worker_s": t1,
-            "two_workers_s": t2,
+            "one_worker_s_rounds": [t for t, _ in ones],
+            "two_workers_s_rounds": [t for t, _ in twos],
+            "efficiency_rounds": [a / (2.0 * b) for (a, _), (b, _) in zip(ones, twos, strict=True)],
+            # pooled over the rounds: sum of the 1-worker times / (2 x sum of the 2-worker ones)
+            "one_worker_s": t1 / args.rounds,
+            "two_workers_s": t2 / args.rounds,
             "speedup": t1 / t2,
             "efficiency": t1 / (2.0 * t2),
             # the share of the workers' time spent in runs: what the sweep machinery leaves
@@ -257,8 +272,10 @@ def main() -> int:
             f"{a['run_wall_s_min']:.2f} s a run; statuses {', '.join(a['statuses'])}):"
         )
         print(
-            f"  1 worker {a['one_worker_s']:.1f} s, 2 workers {a['two_workers_s']:.1f} s: "
-            f"speedup {a['speedup']:.2f}, parallel efficiency {a['efficiency']:.2f} (target 0.8)"
+            f"  1 worker {a['one_worker_s']:.1f} s, 2 workers {a['two_workers_s']:.1f} s (mean of "
+            f"{a['rounds']} interleaved rounds): speedup {a['speedup']:.2f}, parallel efficiency "
+            f"{a['efficiency']:.2f} (target 0.8); per round "
+            + ", ".join(f"{e:.2f}" for e in a["efficiency_rounds"])
         )
         print(
             f"  median run {a['run_wall_s_median_one_worker']:.2f} s alone, "
