@@ -33,6 +33,7 @@ COMMANDS = (
     "faults",
     "bench",
     "settings",
+    "sweep",
 )
 
 EXIT_OK = 0
