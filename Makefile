@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.stamp-install
 OUT    ?= results
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test test-long lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,6 +23,10 @@ lint: $(STAMP)
 # Every core runs tests (pytest-xdist); the tests sharing cached scenario runs stay on one.
 test: lint
 	$(BIN)/python -m pytest -n auto --dist loadgroup
+
+# The tests too long for every run (README tables over the paper's 0.1 ms scenarios, ...).
+test-long: $(STAMP)
+	$(BIN)/python -m pytest -n auto --dist loadgroup -m long
 
 bench: $(STAMP)
 	$(BIN)/fr5-admittance bench ik

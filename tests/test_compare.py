@@ -73,7 +73,13 @@ def test_an_unstable_controller_is_refused_naming_it(capsys):
 
 @pytest.mark.slow
 @pytest.mark.xdist_group("arm_runs")  # shares conftest.arm_run's cached runs
-@pytest.mark.parametrize("scenario", README_SCENARIOS)
+@pytest.mark.parametrize(
+    "scenario",
+    [
+        pytest.param(name, marks=pytest.mark.long) if name.startswith("paper-") else name
+        for name in README_SCENARIOS
+    ],
+)
 def test_readme_league_tables_are_current(scenario):
     summaries = run_compare(scenario, run=lambda s, c, p: arm_run(s, c)[2])
     readme = (ROOT / "README.md").read_text(encoding="utf-8")

@@ -63,6 +63,7 @@ def test_a_learning_gain_beyond_two_diverges_and_is_refused():
 
 
 @pytest.mark.slow
+@pytest.mark.long  # minutes of CPU: `make test-long`
 @pytest.mark.xdist_group("arm_runs")  # shares conftest.arm_run's cached runs
 def test_ilc_on_the_wavy_strip():
     """Six passes: pass 6 within 40 % of pass 1's RMS, no pass worse than 1.1x the last."""

@@ -52,6 +52,7 @@ def test_switched_off_the_stack_follows_the_plan_exactly():
 
 
 @pytest.mark.slow
+@pytest.mark.long  # minutes of CPU: `make test-long`
 @pytest.mark.xdist_group("arm_runs")  # shares conftest.arm_run's cached runs
 def test_on_the_misregistered_part_the_tool_axis_follows_the_real_normal():
     """Within 1 degree RMS after the first 0.5 s of contact; ~5 degrees without; no limit."""
