@@ -49,7 +49,7 @@ def _truth_surface(surface, point, normal) -> float:
 
 
 def estimation(scenario: str) -> dict:
-    _, loop, _ = _run(scenario, "TD+AAC")
+    _, loop, _ = _run(scenario, "TD+AAC", {"estimation.enabled": "on"})
     log = loop.log.view()
     t, force = log["t"], log["force_tool"]
     first = t[np.flatnonzero(force > 0.5)[0]]

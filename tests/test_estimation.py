@@ -7,9 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from conftest import arm_run
 from fr5_admittance.control.td import TrackingDifferentiator
+from fr5_admittance.errors import ConfigError
 from fr5_admittance.estimation import ContactRLS, NormalEstimator
+from fr5_admittance.runs import load_scenario
+from fr5_admittance.sim.scenario import build
 
 #: The criteria of the estimation: within 0.5 s of the first contact, the stiffness within
 #: 10 % and the surface's position within 0.2 mm of the truth.
@@ -130,8 +132,20 @@ def _truth_surface(surface, point, normal) -> float:
     return s
 
 
+_ESTIMATING: dict = {}
+
+
+def _estimating_run(scenario: str):
+    """The scenario with TD+AAC and the estimator on (TD+AAC alone does not read it)."""
+    if scenario not in _ESTIMATING:
+        loop = build(load_scenario(scenario, "TD+AAC", {"estimation.enabled": "on"}))
+        loop.run()
+        _ESTIMATING[scenario] = loop
+    return _ESTIMATING[scenario]
+
+
 def _errors(scenario: str, start: float, stop: float):
-    _, loop, _ = arm_run(scenario, "TD+AAC")
+    loop = _estimating_run(scenario)
     log = loop.log.view()
     t, force = log["t"], log["force_tool"]
     first = t[np.flatnonzero(force > 0.5)[0]]
@@ -156,7 +170,8 @@ SINE_NOT_MET = pytest.param(
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("arm_runs")  # shares conftest.arm_run's cached runs
+@pytest.mark.long  # minutes of CPU: `make test-long`
+@pytest.mark.xdist_group("estimating_runs")  # shares _estimating_run's runs
 @pytest.mark.parametrize("scenario", ["paper-plane", "paper-slope", SINE_NOT_MET])
 def test_arm_estimate_converges_within_half_a_second_of_contact(scenario):
     """Stiffness within 10 % and the surface within 0.2 mm from 0.5 s after the first touch.
@@ -172,10 +187,33 @@ def test_arm_estimate_converges_within_half_a_second_of_contact(scenario):
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("arm_runs")  # shares conftest.arm_run's cached runs
+@pytest.mark.long  # minutes of CPU: `make test-long`
+@pytest.mark.xdist_group("estimating_runs")  # shares _estimating_run's runs
 @pytest.mark.parametrize("scenario", ["paper-plane", "paper-slope", SINE_NOT_MET])
 def test_arm_estimate_over_the_whole_run_stays_near(scenario):
     """To the run's end: the stiffness within 10 %, the surface within 0.6 mm."""
     k_error, x_error = _errors(scenario, SETTLE, 1e9)
     assert k_error <= STIFFNESS_TOLERANCE
     assert x_error <= 6e-4
+
+
+SHORT = {"path.kind": "line", "path.length": 0.01, "path.dwell": 0.3, "sim.steady_window": 0.3}
+
+
+def test_a_controller_that_does_not_read_the_estimate_runs_without_it_and_the_same():
+    runs = {}
+    for mode in ("auto", "on"):
+        loop = build(
+            load_scenario("fr5-experiment", "TD+AAC", {**SHORT, "estimation.enabled": mode})
+        )
+        loop.run()
+        runs[mode] = loop.log.view()
+    assert np.isnan(runs["auto"]["stiffness_est"]).all()
+    assert np.isfinite(runs["on"]["stiffness_est"]).any()
+    for channel in ("force_measured", "correction", "q_cmd", "tool_axis"):
+        assert np.array_equal(runs["auto"][channel], runs["on"][channel]), channel
+
+
+def test_estimation_off_is_refused_for_a_controller_that_reads_it():
+    with pytest.raises(ConfigError, match="estimation.enabled = 'off'.*'IAC'"):
+        build(load_scenario("fr5-experiment", "IAC", {**SHORT, "estimation.enabled": "off"}))

@@ -271,6 +271,15 @@ _s = setting
 #: The estimator's settings (the stack's ``estimation.*``).
 ESTIMATION_SETTINGS = (
     _s(
+        "estimation.enabled",
+        "auto",
+        "",
+        "run the online contact estimation every tick and log it: 'on', 'off', or 'auto' "
+        "(when the controller or orientation compliance reads it)",
+        kind="str",
+        choices=("auto", "on", "off"),
+    ),
+    _s(
         "estimation.memory",
         DEFAULT_MEMORY,
         "s",

@@ -18,7 +18,8 @@ import pinocchio as pin
 
 from ..analysis.run_metrics import FORCE_METRIC_PHASES
 from ..config import Config
-from ..errors import Fr5AdmittanceError, InvalidParameter
+from ..control.controller import uses_estimate
+from ..errors import ConfigError, Fr5AdmittanceError, InvalidParameter
 from ..estimation import estimator_from
 from ..ik import (
     CartesianSpeedLimit,
@@ -247,10 +248,22 @@ def build(
     tilt = None
     if config["orientation.enabled"]:
         tilt = ToolTilt(dt, config["orientation.max_angle"], config["orientation.max_rate"])
+    controller = controller_from(config)
+    estimating = {"auto": None, "on": True, "off": False}[config["estimation.enabled"]]
+    if estimating is False and (uses_estimate(controller) or tilt is not None):
+        reader = (
+            f"controller.kind {config['controller.kind']!r}"
+            if uses_estimate(controller)
+            else "orientation.enabled = true"
+        )
+        raise ConfigError(
+            f"estimation.enabled = 'off' is not allowed with {reader}: it reads the contact "
+            "estimate; expected 'auto' or 'on'"
+        )
     stack = ControllerStack(
         robot,
         path,
-        controller_from(config),
+        controller,
         ik,
         task,
         config["setpoint.force"],
@@ -259,6 +272,7 @@ def build(
         supervisor,
         estimator=estimator_from(config, dt),
         tilt=tilt,
+        estimating=estimating,
     )
     mode = payload_mode(config)
     if mode == "stored":

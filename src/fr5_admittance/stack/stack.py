@@ -65,6 +65,12 @@ __all__ = ["WINDUP_TOLERANCE", "ControllerStack"]
 WINDUP_TOLERANCE = 1e-4
 
 
+#: The estimate logged by a stack that does not estimate (NaN throughout).
+NO_ESTIMATE = ContactEstimate(
+    *(math.nan,) * 3, False, *(math.nan,) * 5, (math.nan,) * 3, math.nan, math.nan, -1, 0
+)
+
+
 class ControllerStack:
     """Path, force controller, supervisor and IK as one tick (see the module doc).
 
@@ -82,6 +88,9 @@ class ControllerStack:
         estimator: the online contact estimator; ``None`` for one with default settings.
         tilt: the orientation compliance; ``None`` follows the planned orientation.
         sensor_frame: the frame of the F/T sensor.
+        estimating: run the estimator each tick; ``None``: when the controller (it has an
+            ``observe`` hook) or the orientation stage reads the estimate. A stack that does
+            not estimate logs NaN estimates (the estimator costs about a quarter of a tick).
 
     Attributes:
         payload: the tool on the sensor, whose weight :meth:`sense` takes off each reading
@@ -103,6 +112,7 @@ class ControllerStack:
         estimator: ContactEstimator | None = None,
         tilt: ToolTilt | None = None,
         sensor_frame: str = "ft_sensor",
+        estimating: bool | None = None,
     ) -> None:
         self.robot, self.path, self.controller = robot, path, controller
         self.ik, self.frame_task, self.force = ik, frame_task, force
@@ -118,6 +128,10 @@ class ControllerStack:
         self.tilt = tilt
         observe = getattr(controller, "observe", None)
         self._observe = observe if callable(observe) else None
+        needed = self._observe is not None or tilt is not None
+        if estimating is False and needed:
+            raise ValueError("the controller or the orientation stage reads the estimate")
+        self.estimating = needed if estimating is None else estimating
         self._inv_dt = 1.0 / dt
         self.reset()
 
@@ -162,7 +176,11 @@ class ControllerStack:
             self.targets.refill(k)
         tip, f_raw, wrench = self.sense(observation)
         f, flags = self.supervise(k, wrench, f_raw, tip)
-        estimate, axis = self.estimate(k, self._compensated, tip, f, flags)
+        if self.estimating:
+            estimate, axis = self.estimate(k, self._compensated, tip, f, flags)
+        else:  # nobody reads it: not worth a quarter of the tick
+            R = self._sensed.oMf[self._tool_id].rotation.tolist()
+            estimate, axis = NO_ESTIMATE, (-R[0][2], -R[1][2], -R[2][2])
         e, f_desired, phase, target, flags = self.control_force(k, f, flags)
         if self.tilt is not None:
             target = self.orient(target, estimate)
