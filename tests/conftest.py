@@ -6,19 +6,20 @@ import time
 
 from fr5_admittance.runs import load_scenario, summary_of
 
-_RUNS: dict[tuple[str, str], tuple] = {}
+_RUNS: dict[tuple[str, ...], tuple] = {}
 
 
-def arm_run(scenario: str, controller: str):
-    """Run a shipped scenario with a controller once a session; return (config, loop, summary).
+def arm_run(scenario: str, controller: str, plant: str | None = None):
+    """Run a shipped scenario with a controller (on a plant: the scenario's by default) once a
+    session; return (config, loop, summary).
 
     The summary is built exactly as ``run_scenario`` and ``polish --json`` build it.
     """
-    key = (scenario, controller)
+    key = (scenario, controller) if plant is None else (scenario, controller, plant)
     if key not in _RUNS:
         from fr5_admittance.sim.scenario import build
 
-        config = load_scenario(scenario, controller)
+        config = load_scenario(scenario, controller, plant=plant)
         loop = build(config)
         start = time.perf_counter()
         loop.run()

@@ -21,7 +21,7 @@ from .errors import Fr5AdmittanceError
 __all__ = ["build_parser", "main"]
 
 #: Sub-command modules under ``fr5_admittance.commands``, in the order ``--help`` lists them.
-COMMANDS = ("demo", "paper", "polish", "table", "replay", "faults", "bench", "settings")
+COMMANDS = ("demo", "paper", "polish", "table", "replay", "faults", "validate", "bench", "settings")
 
 EXIT_OK = 0
 EXIT_USAGE = 2

@@ -3,7 +3,8 @@
 1. the paper's simulation (Fig. 5 TD, AC/AAC/TD+AAC on plane, slope and sine), figures and
    ``paper.json`` under ``OUT/paper/``, with the paper's claims checked one by one;
 2. the ``freeform`` scenario (a raster over a curved part) on the simulated FR5 with TD+AAC:
-   log, plots and an offline HTML 3-D replay under ``OUT/polish/``;
+   log, plots and an offline HTML 3-D replay under ``OUT/polish/``, on the kinematic plant
+   or, with ``--plant mujoco``, on the MuJoCo one;
 3. a short summary on stdout, every file written, and ``OUT/summary.json`` with the metrics.
 """
 
@@ -19,9 +20,9 @@ from pathlib import Path
 from typing import Any
 
 from .._output import check_folder
-from ..config import scenario_path
 from ..paper.settings import load_settings
-from ..sim.arm_settings import POLISH_SCHEMA
+from ..plants.registry import PLANTS
+from ..runs import load_scenario
 from ..status import describe, exit_code
 from .polish import run_polish
 
@@ -60,6 +61,7 @@ def run_demo(
     out: Path = DEFAULT_OUT,
     quick: bool = False,
     say: Callable[[str], None] | None = None,
+    plant: str | None = None,
 ) -> dict[str, Any]:
     """Run the paper reproduction and the whole-arm run; write everything under ``out``.
 
@@ -67,23 +69,29 @@ def run_demo(
         out: the output folder (``paper/``, ``polish/`` and ``summary.json`` go there).
         quick: shortened runs (:data:`QUICK_PAPER`, :data:`QUICK_POLISH`) for smoke tests.
         say: called with progress lines (default: print on stderr).
+        plant: ``plant.kind`` of the whole-arm run (the scenario's, kinematic, by default).
 
     Returns:
         The summary, as written to ``out/summary.json``; ``files`` lists every file written.
     """
     say = say or (lambda line: print(line, file=sys.stderr, flush=True))
     out = check_folder(Path(out), "--out")
+    overrides = QUICK_POLISH if quick else ()
+    # the whole-arm run's settings are checked before the paper's part starts
+    polish_config = load_scenario(POLISH_SCENARIO, POLISH_CONTROLLER, overrides, plant)
     started = time.perf_counter()
     files: dict[str, str] = {}
     try:
-        return _run(out, quick, say, started, files)
+        return _run(out, quick, say, started, files, polish_config)
     except KeyboardInterrupt as interrupt:
         detail = str(interrupt) or "interrupted"
         kept = ", ".join(files.values()) or "nothing"
         raise KeyboardInterrupt(f"demo {detail}; the demo had saved: {kept}") from None
 
 
-def _run(out: Path, quick: bool, say, started: float, files: dict[str, str]) -> dict[str, Any]:
+def _run(
+    out: Path, quick: bool, say, started: float, files: dict[str, str], config
+) -> dict[str, Any]:
     """The demo's two parts; ``files`` collects every file written, as it is written."""
     from ..paper.report import paper_claims, to_json, write_figures
     from ..paper.runs import reproduce
@@ -100,16 +108,17 @@ def _run(out: Path, quick: bool, say, started: float, files: dict[str, str]) -> 
     claims = paper_claims(rep)
     paper_s = time.perf_counter() - started
 
-    say(f"demo 2/2: whole-arm polishing, {POLISH_SCENARIO} with {POLISH_CONTROLLER}")
+    plant = config["plant.kind"]
+    say(f"demo 2/2: whole-arm polishing, {POLISH_SCENARIO} with {POLISH_CONTROLLER} on {plant}")
     polish_started = time.perf_counter()
     overrides = QUICK_POLISH if quick else ()
-    force = POLISH_SCHEMA.load(scenario_path(POLISH_SCENARIO), overrides)["setpoint.force"]
     polish = run_polish(
         POLISH_SCENARIO,
         overrides,
         out / "polish",
         POLISH_CONTROLLER,
         viz="html",
+        plant=plant,
     )
     polish_s = time.perf_counter() - polish_started
     for name, path in polish["files"].items():
@@ -126,7 +135,7 @@ def _run(out: Path, quick: bool, say, started: float, files: dict[str, str]) -> 
             "checks": claims,
             "seconds": paper_s,
         },
-        "polish": {**metrics, "force_N": force, "seconds": polish_s},
+        "polish": {**metrics, "force_N": config["setpoint.force"], "seconds": polish_s},
         "seconds": time.perf_counter() - started,
         "files": files,
     }
@@ -152,7 +161,8 @@ def format_summary(summary: dict[str, Any]) -> str:
         mark = "ok  " if c["met"] else "MISS"
         lines.append(f"    {mark} {c['claim']}: paper {c['paper']}, ours {c['ours']}")
     lines += [
-        f"  arm ({arm['scenario']}, {arm['controller']}, FR5): {arm['status']} "
+        f"  arm ({arm['scenario']}, {arm['controller']}, FR5, {arm['plant']} plant): "
+        f"{arm['status']} "
         f"in {arm['seconds']:.1f} s",
         f"    force: set {_num(arm.get('force_N'), 'g')} N,"
         f" peak {_num(arm.get('peak_N'), '.2f')} N,"
@@ -176,7 +186,7 @@ def format_summary(summary: dict[str, Any]) -> str:
 
 def _main(args: argparse.Namespace) -> int:
     try:
-        summary = run_demo(Path(args.out), quick=args.quick)
+        summary = run_demo(Path(args.out), quick=args.quick, plant=args.plant)
     except KeyboardInterrupt as interrupt:
         print(f"error: {interrupt}", file=sys.stderr)
         return exit_code("interrupted")
@@ -210,5 +220,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--quick",
         action="store_true",
         help="shortened runs for a smoke test (numbers not meaningful)",
+    )
+    parser.add_argument(
+        "--plant",
+        metavar="KIND",
+        help="the plant of the whole-arm run: " + ", ".join(PLANTS.names()),
     )
     parser.set_defaults(func=_main)

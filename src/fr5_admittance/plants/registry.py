@@ -30,6 +30,9 @@ class PlantEntry:
         reads_tool_weight: whether its F/T reading includes the tool's weight, as a real
             sensor's does (then ``payload.compensation = "auto"`` identifies the tool), or a
             function of the settings that says so.
+        tick_seconds: what one control tick of it costs on top of the stack's tick, at most
+            [s] (a physics engine's steps), or a function of the settings that says so; run
+            estimates add it.
     """
 
     name: str
@@ -37,6 +40,12 @@ class PlantEntry:
     settings: tuple[Setting, ...] = ()
     doc: str = ""
     reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True
+    tick_seconds: float | Callable[[Mapping[str, Any]], float] = 0.0
+
+    def extra_tick_seconds(self, settings: Mapping[str, Any]) -> float:
+        """Seconds one control tick of this plant adds to the stack's tick under ``settings``."""
+        cost = self.tick_seconds
+        return float(cost(settings) if callable(cost) else cost)
 
     def weighs_tool(self, settings: Mapping[str, Any]) -> bool:
         """Whether this plant's reading includes the tool's weight under ``settings``."""
@@ -54,9 +63,10 @@ def register_plant(
     doc: str = "",
     replace: bool = False,
     reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True,
+    tick_seconds: float | Callable[[Mapping[str, Any]], float] = 0.0,
 ) -> PlantEntry:
     """Register a plant under ``name`` (see the module doc); return its entry."""
-    entry = PlantEntry(name, builder, tuple(settings), doc, reads_tool_weight)
+    entry = PlantEntry(name, builder, tuple(settings), doc, reads_tool_weight, tick_seconds)
     return PLANTS.register(name, entry, replace)
 
 

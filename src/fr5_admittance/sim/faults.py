@@ -62,7 +62,7 @@ OUTSIDE_LIMIT = 0.05
 #: The joint started near / outside its limit: the wrist spin (free for a round pad).
 LIMIT_JOINT = 5
 #: Injected faults' sizes.
-SPIKE_FORCE = 200.0  # [N]
+SPIKE_FORCE = 210.0  # [N] the raw reading's F_z, beyond the sensor's 200 N range
 DROPOUT_TIME = 0.05  # [s]
 BIAS_DRIFT = 0.5  # [N/s]
 SERVO_DELAY = 5  # [ticks]
@@ -95,7 +95,10 @@ class Fault:
 def _spike(run: Runner, tick: int) -> None:
     def corrupt(k: int, wrench: np.ndarray) -> np.ndarray:
         if k == tick:
-            wrench[2] -= SPIKE_FORCE  # pressing reads as -F_z
+            # the raw reading jumps to SPIKE_FORCE pressing (-F_z), beyond the sensor's range
+            # whatever it read before: a sensor that also weighs the tool (MuJoCo's reads
+            # +m g = 11.8 N along z, tool down) would take 200 N added on top for a real force
+            wrench[2] = -SPIKE_FORCE
         return wrench
 
     run.plant.sensor.corrupt = corrupt
@@ -187,7 +190,7 @@ FAULTS: tuple[Fault, ...] = (
             "env.hard_spot_radius=0.01",
         ),
     ),
-    Fault("sensor_spike_200N", "completed", (), _spike, spike=True),
+    Fault("sensor_spike_210N", "completed", (), _spike, spike=True),
     Fault("sensor_dropout_50ms", "completed", (), _dropout),
     Fault("sensor_bias_drift", "completed", (), _drift),
     # 40 ms of transport delay destabilises this lightly damped admittance (m = 5, b = 50 on
@@ -265,6 +268,10 @@ def run_fault(fault: Fault, controller: str, plant: str | None = None) -> FaultR
     polish = int(np.flatnonzero(phase == int(Phase.POLISH))[0])
     contact = int(np.flatnonzero(phase == int(Phase.CONTACT))[0])
     fault_tick = polish + round(FAULT_DELAY / loop.dt)
+    if loop.calibration is not None:
+        # identify the tool on the sensor first (a plant whose reading carries the tool's
+        # weight): the fault hits the polishing run, not the payload identification's poses
+        loop.calibrate()
     if fault.inject is not None:
         fault.inject(loop, fault_tick)
     loop.run()

@@ -17,6 +17,7 @@ from ..config import Config
 from ..control.registry import build_controller, check_controller
 from ..errors import InvalidParameter, UnstableSettings
 from ..planning import plan_line, plan_raster
+from ..plants.registry import PLANTS
 from ..runner import log_channels
 from ..stack.supervisor import FORCE_LIMIT_RATIO, LANDING_FRACTION
 from ..world import Workpiece
@@ -169,7 +170,8 @@ def estimate(config: Config, path) -> Estimate:
             f"a {total:.4g} s path (path.length, path.width / path.stepover, path.feed) at "
             f"sim.dt = {dt:g} s"
         )
-    return Estimate("polish", ticks, ticks * ARM_TICK_SECONDS, disk, memory, cause)
+    tick = ARM_TICK_SECONDS + PLANTS.get(config["plant.kind"]).extra_tick_seconds(config)
+    return Estimate("polish", ticks, ticks * tick, disk, memory, cause)
 
 
 def validate(

@@ -26,10 +26,15 @@ __all__ = [
     "MujocoSettings",
     "build_plant",
     "part_region",
+    "physics_steps",
+    "tick_seconds",
 ]
 
 #: Margin of the part's geometry around the path's extent [m].
 REGION_MARGIN = 0.05
+#: Seconds one physics step of the FR5 model takes, at most, on a 2-core machine (measured
+#: 40-90 us with the sprung tip in contact, on a shared 2-core VM), for run estimates.
+STEP_SECONDS = 1e-4
 
 
 @allows("a whole number in [0, 1000]")
@@ -224,10 +229,30 @@ def _press_test(plant, workpiece) -> float | None:
     return found.stiffness if math.isfinite(found.stiffness) else None
 
 
+def physics_steps(settings: Mapping[str, Any]) -> int:
+    """Physics steps per control period of the settings (as :class:`MujocoSettings` derives)."""
+    dt, timestep, substeps = (
+        settings["sim.dt"],
+        settings["mujoco.timestep"],
+        settings["mujoco.substeps"],
+    )
+    if substeps:
+        return int(substeps)
+    if timestep:
+        return max(1, round(dt / timestep))
+    return max(1, math.ceil(dt / 1e-3 - 1e-9))  # the longest step of at most 1 ms
+
+
+def tick_seconds(settings: Mapping[str, Any]) -> float:
+    """What the physics of one control tick costs, at most [s] (for run estimates)."""
+    return physics_steps(settings) * STEP_SECONDS
+
+
 register_plant(
     "mujoco",
     build_plant,
     MUJOCO_SETTINGS,
     doc="the FR5's rigid-body dynamics in MuJoCo: position servos, sprung tip, real F/T sensor",
     reads_tool_weight=True,
+    tick_seconds=tick_seconds,
 )

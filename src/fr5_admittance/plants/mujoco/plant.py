@@ -71,6 +71,7 @@ from __future__ import annotations
 
 import copy
 import math
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -106,6 +107,7 @@ __all__ = [
     "MAX_PHYSICS_STEP",
     "STIFF_TAU",
     "STIFF_TAU_STEPS",
+    "WARNINGS",
     "MujocoPlant",
     "MujocoSettings",
 ]
@@ -122,6 +124,23 @@ SPRING_STEP_LIMIT = 0.5  # [-] largest omega * h of the sprung tip (MuJoCo's spr
 DAMPER_STEP_LIMIT = 2.0  # [-] largest b * h / m of the sprung tip against the stiff contact
 ABSOLUTE_DT_TOLERANCE = 1e-9  # [s] timestep * substeps must equal dt to this
 SLIP_SQ = DEFAULT_SLIP_SPEED**2  # [m^2/s^2] friction smoothing, as the kinematic contact
+
+#: MuJoCo's warnings in this process (the first :data:`MAX_WARNINGS`). MuJoCo's own handler
+#: appends them to ``MUJOCO_LOG.TXT`` in the working directory, wherever a run is started;
+#: this module's handler, installed unless the program set one, keeps them here and says
+#: each on stderr instead.
+WARNINGS: list[str] = []
+MAX_WARNINGS = 100
+
+
+def _warning(message: str) -> None:
+    if len(WARNINGS) < MAX_WARNINGS:
+        WARNINGS.append(message)
+    print(f"warning: MuJoCo: {message}", file=sys.stderr)
+
+
+if mujoco.get_mju_user_warning() is None:
+    mujoco.set_mju_user_warning(_warning)
 
 
 @dataclass(frozen=True)
