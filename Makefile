@@ -26,6 +26,7 @@ test: lint
 bench: $(STAMP)
 	$(BIN)/fr5-admittance bench ik
 	$(BIN)/fr5-admittance bench loop
+	$(BIN)/fr5-admittance bench mujoco
 
 clean:
 	rm -rf $(VENV) results .pytest_cache .ruff_cache .hypothesis

@@ -46,3 +46,38 @@ def test_faults_json_has_the_documented_keys(capsys):
         "recovery_time_s",
         "passed",
     }
+
+
+#: Faults the MuJoCo plant does not pass today, with the measured cause.
+MUJOCO_FAILS = {
+    "surface_5mm_lower": (
+        "MuJoCo: the 1.2 kg tool's deceleration at the end of the approach reads 2.6 N on the "
+        "sensor (the kinematic plant's sensor has no tool inertia), above the 0.5 N touch "
+        "threshold: the soft landing is released 5 mm above the part, the tool meets it at "
+        "speed (true peak 19.3 N vs 13.4 N kinematic) and the force limit's look-ahead aborts"
+    ),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "fault",
+    [
+        pytest.param(
+            f,
+            marks=pytest.mark.xfail(strict=True, reason=MUJOCO_FAILS[f.name])
+            if f.name in MUJOCO_FAILS
+            else (),
+        )
+        for f in FAULTS
+    ],
+    ids=[f.name for f in FAULTS],
+)
+def test_fault_matrix_on_mujoco_with_td_aac(fault, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    r = run_fault(fault, "TD+AAC", plant="mujoco")
+    assert r.limit_violations == 0
+    if not fault.spike:
+        assert r.peak_force_N <= (1.0 + FORCE_MARGIN) * r.force_limit_N
+    assert r.status == r.expected_status
+    assert r.passed

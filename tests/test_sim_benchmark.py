@@ -39,3 +39,18 @@ def test_bench_loop_command_prints_json(capsys):
 def test_bad_settings_name_the_setting(kwargs, name):
     with pytest.raises(InvalidParameter, match=name):
         run_loop_benchmark(**kwargs)
+
+
+def test_bench_mujoco_splits_the_tick_and_compares_with_the_kinematic_plant(capsys):
+    assert main(["bench", "mujoco", "--json", "--ticks", "5", "--rounds", "1"]) == 0
+    rows = json.loads(capsys.readouterr().out)["mujoco"]
+    assert [row["plant"] for row in rows] == ["mujoco", "kinematic"]
+    for row in rows:
+        assert row["ticks"] == 5 and row["rounds"] == 1
+        assert 0.0 < row["plant_us"] < row["tick_us"]
+        assert row["stack_us"] > 0.0
+        assert row["realtime_factor"] == pytest.approx(1e3 / row["mean_tick_us"])
+    assert rows[1]["vs_kinematic"] == 1.0
+    assert rows[0]["vs_kinematic"] == pytest.approx(
+        rows[1]["realtime_factor"] / rows[0]["realtime_factor"]
+    )

@@ -1,4 +1,4 @@
-"""``fr5-admittance bench {ik,...}``: per-step timings against peers.
+"""``fr5-admittance bench {ik,loop,mujoco}``: per-step timings against peers.
 
 Each benchmark is one entry in :data:`BENCHMARKS`: a function adding its arguments and a
 function running it and returning its JSON-ready rows. ``--json`` prints
@@ -83,6 +83,27 @@ def _loop_table(rows: list[dict[str, Any]]) -> str:
     return format_table(rows)
 
 
+def _mujoco_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--ticks", type=int, help="timed polishing ticks per round and plant (default: 1000)"
+    )
+    parser.add_argument("--rounds", type=int, help="rounds per plant, interleaved (default: 5)")
+
+
+def _mujoco_run(args: argparse.Namespace) -> list[dict[str, Any]]:
+    from ..sim.benchmark import DEFAULT_ROUNDS, DEFAULT_TICKS, run_plant_benchmark
+
+    ticks = DEFAULT_TICKS if args.ticks is None else args.ticks
+    rounds = DEFAULT_ROUNDS if args.rounds is None else args.rounds
+    return run_plant_benchmark(ticks=ticks, rounds=rounds)
+
+
+def _mujoco_table(rows: list[dict[str, Any]]) -> str:
+    from ..sim.benchmark import format_plant_table
+
+    return format_plant_table(rows)
+
+
 BENCHMARKS: dict[str, Benchmark] = {
     "ik": Benchmark(
         "one IK step on the FR5 (6-D tool task, joint limits) per solver, next to pink",
@@ -95,6 +116,13 @@ BENCHMARKS: dict[str, Benchmark] = {
         _loop_arguments,
         _loop_run,
         _loop_table,
+    ),
+    "mujoco": Benchmark(
+        "a 1 kHz polishing run on the MuJoCo plant: real-time factor, physics vs stack, "
+        "next to the kinematic plant",
+        _mujoco_arguments,
+        _mujoco_run,
+        _mujoco_table,
     ),
 }
 

@@ -268,7 +268,7 @@ def _main(args: argparse.Namespace) -> int:
     say(
         f"validate: {len(runs)} runs ({len(scenarios)} scenarios x {len(controllers)} "
         f"controllers x {len(plants)} plants), about {human_seconds(seconds)} estimated "
-        "(a conservative figure for a 2-core machine)"
+        "(conservative for an idle 2-core machine; a loaded one takes longer)"
     )
     if seconds > MAX_RUN_SECONDS and not args.force:
         raise ConfigError(

@@ -30,11 +30,15 @@ from .arm_settings import POLISH_SCHEMA
 from .scenario import build
 
 __all__ = [
+    "BENCH_PLANTS",
     "BENCHMARK_SCENARIO",
     "DEFAULT_ROUNDS",
     "DEFAULT_TICKS",
+    "format_plant_table",
     "format_table",
     "run_loop_benchmark",
+    "run_plant_benchmark",
+    "time_plant_round",
     "time_round",
 ]
 
@@ -123,5 +127,121 @@ def format_table(rows: list[dict[str, Any]]) -> str:
         lines.append(
             f"{row['solver']:<10} {row['median_us']:>12.1f} {row['p99_us']:>10.1f}"
             f" {row['median_all_us']:>18.1f} {row['p99_all_us']:>10.1f}"
+        )
+    return "\n".join(lines)
+
+
+#: Plants the plant benchmark times, in this order: the first is compared to the last.
+BENCH_PLANTS = ("mujoco", "kinematic")
+#: The plant benchmark's control period [s]: 1 kHz.
+PLANT_BENCH_DT = 1e-3
+
+
+def time_plant_round(plant: str, ticks: int) -> tuple[np.ndarray, np.ndarray]:
+    """Time ``ticks`` polishing ticks of ``freeform`` at 1 kHz on ``plant``; one fresh run.
+
+    Returns:
+        ``(tick_us, plant_us)``: per tick, the whole tick and the plant's ``step`` in it
+        (for MuJoCo: its physics steps, the friction and patch updates, the sensor model and
+        the truth); the stack's share (sense, supervise, force, IK, realise) and the log are
+        the difference.
+    """
+    overrides = [f"plant.kind={plant!r}".replace("'", '"'), f"sim.dt={PLANT_BENCH_DT}"]
+    config = POLISH_SCHEMA.load(scenario_path(BENCHMARK_SCENARIO), overrides)
+    loop = build(config)
+    stamps = np.zeros(loop.ticks + 1)
+    in_plant = np.zeros(loop.ticks + 1)
+    first = int(np.flatnonzero(np.asarray(loop.path.phase) == int(Phase.POLISH))[0])
+    start = first + WARMUP_TICKS
+    stop = min(loop.ticks, start + ticks)
+    step, clock = loop.plant.step, time.perf_counter
+    tick = [0]
+
+    def timed_step(q_cmd):
+        t0 = clock()
+        observation = step(q_cmd)
+        in_plant[tick[0]] = clock() - t0
+        return observation
+
+    def on_tick(k: int, _log) -> None:
+        stamps[k + 1] = clock()
+        tick[0] = k + 1  # the plant step of tick k + 1 comes first in it
+        if k + 1 >= stop:
+            raise StopIteration
+
+    loop.plant.step = timed_step  # the runner calls the plant's step through the instance
+    stamps[0] = clock()
+    try:
+        loop.run(on_tick=on_tick)
+    except StopIteration:
+        pass
+    finally:
+        close = getattr(loop.plant, "close", None)
+        if close is not None:
+            close()
+    return np.diff(stamps[: stop + 1])[start:] * 1e6, in_plant[start:stop] * 1e6
+
+
+def run_plant_benchmark(
+    ticks: int = DEFAULT_TICKS, rounds: int = DEFAULT_ROUNDS, plants: list[str] | None = None
+) -> list[dict[str, Any]]:
+    """Time 1 kHz polishing ticks on each plant, rounds interleaved; return one row per plant.
+
+    Each row (of the quietest round, the one with the lowest median tick): ``plant``,
+    ``tick_us`` (median whole tick), ``plant_us`` and ``stack_us`` (median plant step and
+    the rest), ``mean_tick_us``, ``realtime_factor`` (1 ms over the mean tick: simulated
+    over wall time), ``round_realtime_factors``, ``ticks``, ``rounds``, and
+    ``vs_kinematic`` (the kinematic plant's realtime factor over this one's, same process).
+    """
+    from ..plants.registry import PLANTS
+
+    ticks, rounds = count("ticks", ticks), count("rounds", rounds)
+    names = plants or list(BENCH_PLANTS)
+    for name in names:
+        PLANTS.get(name)  # refuses an unknown plant by name
+    samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {name: [] for name in names}
+    for _ in range(rounds):
+        for name in names:
+            samples[name].append(time_plant_round(name, ticks))
+    rows = []
+    for name in names:
+        medians = [float(np.median(total)) for total, _ in samples[name]]
+        total, plant = samples[name][int(np.argmin(medians))]
+        rows.append(
+            {
+                "plant": name,
+                "tick_us": float(np.median(total)),
+                "plant_us": float(np.median(plant)),
+                "stack_us": float(np.median(total - plant)),
+                "mean_tick_us": float(np.mean(total)),
+                "realtime_factor": 1e6 * PLANT_BENCH_DT / float(np.mean(total)),
+                "round_realtime_factors": [
+                    1e6 * PLANT_BENCH_DT / float(np.mean(t)) for t, _ in samples[name]
+                ],
+                "ticks": int(total.size),
+                "rounds": rounds,
+            }
+        )
+    reference = next((r for r in rows if r["plant"] == "kinematic"), None)
+    for row in rows:
+        row["vs_kinematic"] = (
+            None if reference is None else reference["realtime_factor"] / row["realtime_factor"]
+        )
+    return rows
+
+
+def format_plant_table(rows: list[dict[str, Any]]) -> str:
+    """Return the plant benchmark's rows as a plain-text table."""
+    rounds = rows[0]["rounds"] if rows else 0
+    lines = [
+        f"1 kHz polishing tick ({BENCHMARK_SCENARIO}, sim.dt = 1 ms) per plant: quietest of "
+        f"{rounds} rounds",
+        "plant       tick [us]  plant [us]  stack [us]  x real time  kinematic's / this",
+    ]
+    for r in rows:
+        ratio = "-" if r["vs_kinematic"] is None else f"{r['vs_kinematic']:.2f}"
+        lines.append(
+            f"{r['plant']:<10} {r['tick_us']:>10.1f} {r['plant_us']:>11.1f} "
+            f"{r['stack_us']:>11.1f} {r['realtime_factor']:>12.1f} {ratio:>19}"
         )
     return "\n".join(lines)
