@@ -24,9 +24,11 @@ BAND_FLOOR = 0.05  # [N]
 CONTROLLER = "TD+AAC"
 
 SINE_REASON = (
-    "paper-sine: MuJoCo's true band is ~13 % wider than the kinematic plant's (measured "
-    "0.806 N vs 0.715 N; peaks agree within 1 %); the kinematic model leaves out what makes "
-    "the difference (see the README's Kinematic vs MuJoCo section)"
+    "paper-sine: MuJoCo's true band is 13 % wider than the kinematic plant's (measured "
+    "0.806 N vs 0.715 N; peaks within 1 %). Measured cause: the 1.2 kg tool's inertia on the "
+    "sensor (m A omega^2 = 0.12 N along the 10 mm, 2 s sine), which the stack does not take "
+    "off and the force loop regulates as if it were contact (MuJoCo's measured band: "
+    "0.629 N); with a 0.2 kg tool the true band is 0.654 N (measured 0.627 N)"
 )
 
 CASES = [
