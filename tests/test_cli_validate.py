@@ -144,7 +144,12 @@ def test_text_table_has_a_line_per_run(short_rows):
         (["--scenario", "nope"], "scenario 'nope' does not exist"),
         (["--set", "sim.dt=-1"], "sim.dt = -1.0 is not allowed"),
         (["--scenario", "freeform", "--update-readme", "README.md"], "takes no --scenario"),
-        (["--scenario", "fr5-experiment", "--set", "path.dwell=100000"], "pass --force"),
+        # 3 runs of 15,500 ticks at 1000 physics steps a tick: over an hour, estimated
+        (
+            ["--scenario", "fr5-experiment", "--plant", "mujoco"]
+            + ["--set", "mujoco.substeps=1000", "--set", "path.dwell=100"],
+            "pass --force",
+        ),
     ],
 )
 def test_bad_input_is_refused_before_any_run(argv, message, capsys):
