@@ -49,7 +49,8 @@ def test_bench_mujoco_splits_the_tick_and_compares_with_the_kinematic_plant(caps
         assert row["ticks"] == 5 and row["rounds"] == 1
         assert 0.0 < row["plant_us"] < row["tick_us"]
         assert row["stack_us"] > 0.0
-        assert row["realtime_factor"] == pytest.approx(1e3 / row["mean_tick_us"])
+        assert row["realtime_factor"] == pytest.approx(1e3 / row["tick_us"])
+        assert row["realtime_factor_wall"] == pytest.approx(1e3 / row["mean_tick_us"])
     assert rows[1]["vs_kinematic"] == 1.0
     assert rows[0]["vs_kinematic"] == pytest.approx(
         rows[1]["realtime_factor"] / rows[0]["realtime_factor"]

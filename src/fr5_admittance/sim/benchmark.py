@@ -189,8 +189,10 @@ def run_plant_benchmark(
 
     Each row (of the quietest round, the one with the lowest median tick): ``plant``,
     ``tick_us`` (median whole tick), ``plant_us`` and ``stack_us`` (median plant step and
-    the rest), ``mean_tick_us``, ``realtime_factor`` (1 ms over the mean tick: simulated
-    over wall time), ``round_realtime_factors``, ``ticks``, ``rounds``, and
+    the rest), ``mean_tick_us``, ``realtime_factor`` (1 ms over the median tick: simulated
+    over wall time while the run has the CPU), ``realtime_factor_wall`` (1 ms over the mean
+    tick: what the round got, waits for the CPU on a shared machine included),
+    ``round_realtime_factors`` (every round's, from its median), ``ticks``, ``rounds``, and
     ``vs_kinematic`` (the kinematic plant's realtime factor over this one's, same process).
     """
     from ..plants.registry import PLANTS
@@ -214,10 +216,9 @@ def run_plant_benchmark(
                 "plant_us": float(np.median(plant)),
                 "stack_us": float(np.median(total - plant)),
                 "mean_tick_us": float(np.mean(total)),
-                "realtime_factor": 1e6 * PLANT_BENCH_DT / float(np.mean(total)),
-                "round_realtime_factors": [
-                    1e6 * PLANT_BENCH_DT / float(np.mean(t)) for t, _ in samples[name]
-                ],
+                "realtime_factor": 1e6 * PLANT_BENCH_DT / float(np.median(total)),
+                "realtime_factor_wall": 1e6 * PLANT_BENCH_DT / float(np.mean(total)),
+                "round_realtime_factors": [1e6 * PLANT_BENCH_DT / m for m in medians],
                 "ticks": int(total.size),
                 "rounds": rounds,
             }
@@ -236,12 +237,13 @@ def format_plant_table(rows: list[dict[str, Any]]) -> str:
     lines = [
         f"1 kHz polishing tick ({BENCHMARK_SCENARIO}, sim.dt = 1 ms) per plant: quietest of "
         f"{rounds} rounds",
-        "plant       tick [us]  plant [us]  stack [us]  x real time  kinematic's / this",
+        "plant       tick [us]  plant [us]  stack [us]  x real time  (wall)  kinematic's / this",
     ]
     for r in rows:
         ratio = "-" if r["vs_kinematic"] is None else f"{r['vs_kinematic']:.2f}"
         lines.append(
             f"{r['plant']:<10} {r['tick_us']:>10.1f} {r['plant_us']:>11.1f} "
-            f"{r['stack_us']:>11.1f} {r['realtime_factor']:>12.1f} {ratio:>19}"
+            f"{r['stack_us']:>11.1f} {r['realtime_factor']:>12.1f} "
+            f"{r['realtime_factor_wall']:>7.1f} {ratio:>18}"
         )
     return "\n".join(lines)
