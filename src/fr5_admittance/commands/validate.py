@@ -288,7 +288,8 @@ def _main(args: argparse.Namespace) -> int:
         raise KeyboardInterrupt(
             f"validate interrupted {where}: {kept}; nothing was saved{readme}"
         ) from None
-    say(f"validate: {len(rows)} runs in {human_seconds(time.perf_counter() - started)}")
+    took = human_seconds(time.perf_counter() - started)
+    say(f"validate: {len(rows)} runs in {took} (estimated {human_seconds(seconds)})")
     if args.update_readme is not None:
         changed = update_block(args.update_readme, README_BLOCK, readme_block(rows))
         say(f"validate: {'updated' if changed else 'unchanged'} {args.update_readme}")
