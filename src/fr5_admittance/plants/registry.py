@@ -71,9 +71,13 @@ def register_plant(
 
 
 def plant_settings() -> list[Setting]:
-    """Return the settings of every registered plant (no repeats)."""
+    """Return the settings of every registered plant (no repeats), plants in name order.
+
+    In name order, not registration order: which plant module is imported first depends on
+    the program (a test session imports every module), and the settings' order must not.
+    """
     seen: dict[str, Setting] = {}
-    for entry in PLANTS:
+    for entry in sorted(PLANTS, key=lambda entry: entry.name):
         for setting in entry.settings:
             seen.setdefault(setting.key, setting)
     return list(seen.values())
