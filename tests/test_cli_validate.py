@@ -164,11 +164,20 @@ def test_bad_input_is_refused_before_any_run(argv, message, capsys):
 def test_ctrl_c_prints_the_finished_rows_and_exits_130(tmp_path):
     argv = [sys.executable, "-m", "fr5_admittance", "validate", "--json"]
     argv += ["--controller", "AC", *SHORT]
+    # in a temporary working directory, with the package found wherever this test found it
+    import os
+    from pathlib import Path
+
+    import fr5_admittance
+
+    package = str(Path(fr5_admittance.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([package, os.environ.get("PYTHONPATH", "")])}
     process = subprocess.Popen(
         argv,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         cwd=tmp_path,
+        env=env,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
