@@ -31,6 +31,7 @@ COMMANDS = (
     "compare",
     "replay",
     "faults",
+    "validate",
     "bench",
     "settings",
     "sweep",

@@ -36,6 +36,9 @@ class PlantEntry:
         identifies_payload: whether the stack may identify the tool on its sensor by moving
             it through static poses before a run (``payload.compensation = "identify"``);
             False for a real arm, whose tool's payload is stored instead.
+        tick_seconds: what one control tick of it costs on top of the stack's tick, at most
+            [s] (a physics engine's steps), or a function of the settings that says so; run
+            estimates add it.
     """
 
     name: str
@@ -45,6 +48,12 @@ class PlantEntry:
     check: Callable[[Mapping[str, Any]], list[str]] | None = None
     reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True
     identifies_payload: bool = True
+    tick_seconds: float | Callable[[Mapping[str, Any]], float] = 0.0
+
+    def extra_tick_seconds(self, settings: Mapping[str, Any]) -> float:
+        """Seconds one control tick of this plant adds to the stack's tick under ``settings``."""
+        cost = self.tick_seconds
+        return float(cost(settings) if callable(cost) else cost)
 
     def weighs_tool(self, settings: Mapping[str, Any]) -> bool:
         """Whether this plant's reading includes the tool's weight under ``settings``."""
@@ -64,10 +73,18 @@ def register_plant(
     check: Callable[[Mapping[str, Any]], list[str]] | None = None,
     reads_tool_weight: bool | Callable[[Mapping[str, Any]], bool] = True,
     identifies_payload: bool = True,
+    tick_seconds: float | Callable[[Mapping[str, Any]], float] = 0.0,
 ) -> PlantEntry:
     """Register a plant under ``name`` (see the module doc); return its entry."""
     entry = PlantEntry(
-        name, builder, tuple(settings), doc, check, reads_tool_weight, identifies_payload
+        name,
+        builder,
+        tuple(settings),
+        doc,
+        check,
+        reads_tool_weight,
+        identifies_payload,
+        tick_seconds,
     )
     return PLANTS.register(name, entry, replace)
 

@@ -170,7 +170,8 @@ def estimate(config: Config, path) -> Estimate:
             f"a {total:.4g} s path (path.length, path.width / path.stepover, path.feed) at "
             f"sim.dt = {dt:g} s"
         )
-    return Estimate("polish", ticks, ticks * ARM_TICK_SECONDS, disk, memory, cause)
+    tick = ARM_TICK_SECONDS + PLANTS.get(config["plant.kind"]).extra_tick_seconds(config)
+    return Estimate("polish", ticks, ticks * tick, disk, memory, cause)
 
 
 def validate(
