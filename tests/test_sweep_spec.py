@@ -217,7 +217,7 @@ def test_shipped_specs_are_package_data():
     text = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
     data = tomllib.loads(text)["tool"]["setuptools"]["package-data"]["fr5_admittance"]
     assert "scenarios/sweeps/*.toml" in data
-    assert set(shipped_specs()) == {"aac-stability", "arm-robustness"}
+    assert set(shipped_specs()) == {"aac-stability", "arm-robustness", "robustness"}
 
 
 def test_the_shipped_specs_use_keys_of_the_settings_vocabulary():
