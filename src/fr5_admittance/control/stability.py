@@ -125,13 +125,12 @@ def discrete_spectral_radius(
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
-def _radii(
+def batched_loop_matrices(
     m: float, b: float, dt: float, sigma: float, stiffnesses: np.ndarray, k: float
 ) -> np.ndarray:
-    """Spectral radii of the loops of :func:`discrete_loop_matrices`, one per stiffness.
+    """The loop matrices of :func:`discrete_loop_matrices` for every stiffness at once.
 
-    The same matrices, built for every stiffness at once (one batched eigenvalue call
-    instead of one call per stiffness).
+    Shape ``(n, 4, 4)``, or ``(n, 2, 2)`` for ``sigma = 0`` (AC: no adaptation state).
     """
     k_e = np.asarray(stiffnesses, dtype=float)
     n = k_e.size
@@ -145,8 +144,18 @@ def _radii(
     A[:, 1] = rate
     A[:, 2] = (0.0, 0.0, 1.0, sigma / b)
     A[:, 3, 0] = k_e
-    if sigma == 0.0:
-        A = A[:, :2, :2]
+    return A[:, :2, :2] if sigma == 0.0 else A
+
+
+def _radii(
+    m: float, b: float, dt: float, sigma: float, stiffnesses: np.ndarray, k: float
+) -> np.ndarray:
+    """Spectral radii of the loops of :func:`discrete_loop_matrices`, one per stiffness.
+
+    The same matrices, built for every stiffness at once (one batched eigenvalue call
+    instead of one call per stiffness).
+    """
+    A = batched_loop_matrices(m, b, dt, sigma, stiffnesses, k)
     return np.max(np.abs(np.linalg.eigvals(A)), axis=1)
 
 

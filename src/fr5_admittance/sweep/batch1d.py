@@ -42,6 +42,7 @@ from ..control.admittance import AdmittanceController
 from ..control.controller import ForceController
 from ..control.registry import TD_PREFIX, build_controller, check_controller
 from ..control.shaped import SetpointShapedController
+from ..control.stability import batched_loop_matrices
 from ..control.td import TrackingDifferentiator
 from ..errors import InvalidParameter, UnstableSettings
 from ..paper.loop import DIVERGENCE_DISTANCE, SURFACES, paper_surface, simulate, surface_position
@@ -91,21 +92,8 @@ def loop_is_stable(
     eigenvalues: the same answer (but for radii within rounding of 1) at a fraction of the
     cost.
     """
-    k_e = np.linspace(k_e_min, k_e_max, _STIFFNESS_SAMPLES)
-    n = k_e.size
-    accel = np.empty((n, 4))
-    accel[:, 0] = -(k_e + k)
-    accel[:, 1:] = (-b, -b, -sigma)
-    accel /= m
-    rate = np.array([0.0, 1.0, 0.0, 0.0]) + dt * accel
-    A = np.zeros((n, 4, 4))
-    A[:, 0] = np.array([1.0, 0.0, 0.0, 0.0]) + dt * rate
-    A[:, 1] = rate
-    A[:, 2] = (0.0, 0.0, 1.0, sigma / b)
-    A[:, 3, 0] = k_e
-    if sigma == 0.0:
-        A = A[:, :2, :2]
-    size = A.shape[1]
+    A = batched_loop_matrices(m, b, dt, sigma, np.linspace(k_e_min, k_e_max, _STIFFNESS_SAMPLES), k)
+    n, size = A.shape[0], A.shape[1]
     # Faddeev-LeVerrier: the characteristic polynomial z^n + c[n-1] z^(n-1) + ... + c[0]
     coeffs = np.empty((n, size + 1))
     coeffs[:, 0] = 1.0
