@@ -176,6 +176,8 @@ def test_an_output_folder_that_cannot_be_written(command, target, files, capsys,
         ["demo", "--out", ""],
         ["paper", "--config", ""],
         ["replay", "log.npz", "--html", ""],
+        ["sweep", "aac-stability", "--out", ""],
+        ["compare", "--scenario", "fr5-experiment", "--update-readme", ""],
     ],
 )
 def test_an_empty_path_is_refused_not_read_as_the_working_folder(argv, capsys, tmp_path):

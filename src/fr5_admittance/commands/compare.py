@@ -26,7 +26,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
-from .._output import check_file
+from .._output import check_file, path_argument
 from .._readme import block_of, markers, update_block
 from ..config import scenario_names
 from ..errors import ConfigError, Fr5AdmittanceError
@@ -143,9 +143,11 @@ def check_controllers(
         Fr5AdmittanceError: the first controller, setting or stability check that fails
             (the message names the controller).
     """
+    from ..config import scenario_path
     from ..runs import load_scenario
     from ..sim.setup import validate
 
+    scenario_path(scenario, arm=True)  # a missing scenario: its own error, not a controller's
     for kind in controllers:
         try:
             validate(load_scenario(scenario, kind, list(overrides), plant), allow_unstable)
@@ -265,6 +267,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--allow-unstable", action="store_true", help="run settings the stability checks reject"
     )
     parser.add_argument(
-        "--update-readme", type=Path, metavar="README", help="rewrite README's league block"
+        "--update-readme",
+        type=path_argument,
+        metavar="README",
+        help="rewrite README's league block",
     )
     parser.set_defaults(func=_main)

@@ -12,10 +12,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 from typing import Any
 
-from .._output import check_file
+from .._output import check_file, path_argument
 from .._readme import block_of, markers, update_block
 
 __all__ = ["README_BLOCK", "readme_block", "readme_block_of", "register", "rows", "table"]
@@ -111,6 +110,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     parser.add_argument(
-        "--update-readme", type=Path, metavar="README", help="rewrite README's settings block"
+        "--update-readme",
+        type=path_argument,
+        metavar="README",
+        help="rewrite README's settings block",
     )
     parser.set_defaults(func=_main)

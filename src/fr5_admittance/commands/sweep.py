@@ -28,6 +28,7 @@ import json
 import sys
 from pathlib import Path
 
+from .._output import path_argument
 from ..errors import ConfigError, Fr5AdmittanceError
 
 __all__ = ["DEFAULT_OUT", "register"]
@@ -156,7 +157,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--scheduler", metavar="ADDRESS", help="run on an existing cluster, e.g. tcp://host:8786"
     )
-    parser.add_argument("--out", help="the sweep's folder (default results/sweep/SPEC)")
+    parser.add_argument(
+        "--out", type=path_argument, help="the sweep's folder (default results/sweep/SPEC)"
+    )
     parser.add_argument(
         "--resume", action="store_true", help="continue the sweep in --out: skip runs done"
     )
@@ -172,14 +175,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--quiet", action="store_true", help="no progress line")
     parser.add_argument("--no-maps", action="store_true", help="do not draw DIR/maps/*.png")
-    parser.add_argument("--plot", metavar="DIR", help="draw maps from the sweep in DIR")
+    parser.add_argument(
+        "--plot", metavar="DIR", type=path_argument, help="draw maps from the sweep in DIR"
+    )
     parser.add_argument("--x", help="--plot: the column along x (default: the first axis)")
     parser.add_argument("--y", help="--plot: the column along y (default: the second axis)")
     parser.add_argument(
         "--metric", help="--plot: status or a number column (default: status, overshoot, band, RMS)"
     )
     parser.add_argument(
-        "--figure", metavar="PNG", help="--plot: write the one map (--metric) to this file"
+        "--figure",
+        metavar="PNG",
+        type=path_argument,
+        help="--plot: write the one map (--metric) to this file",
     )
     parser.add_argument(
         "--agg",

@@ -14,10 +14,9 @@ import argparse
 import json
 import sys
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
-from .._output import check_file
+from .._output import check_file, path_argument
 from .._readme import block_of, markers, update_block
 from ..config import scenario_names
 
@@ -123,6 +122,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     parser.add_argument(
-        "--update-readme", type=Path, metavar="README", help="rewrite README's whole-arm block"
+        "--update-readme",
+        type=path_argument,
+        metavar="README",
+        help="rewrite README's whole-arm block",
     )
     parser.set_defaults(func=_main)

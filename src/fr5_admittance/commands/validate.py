@@ -27,7 +27,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from .._output import check_file
+from .._output import check_file, path_argument
 from .._readme import block_of, markers, update_block
 from ..config import scenario_names
 from ..control.registry import controller_kinds
@@ -344,7 +344,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="override a setting in every run",
     )
     parser.add_argument(
-        "--update-readme", type=Path, metavar="README", help="rewrite README's comparison block"
+        "--update-readme",
+        type=path_argument,
+        metavar="README",
+        help="rewrite README's comparison block",
     )
     parser.add_argument(
         "--force", action="store_true", help="run even if estimated longer than an hour"
