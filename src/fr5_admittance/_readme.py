@@ -7,11 +7,13 @@ numbers a reader sees are the code's.
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
+from ._output import path_argument
 from .errors import ConfigError
 
-__all__ = ["block_of", "markers", "update_block"]
+__all__ = ["add_update_readme_argument", "block_of", "markers", "update_block", "update_line"]
 
 
 def markers(name: str) -> tuple[str, str]:
@@ -50,3 +52,18 @@ def update_block(readme: str | Path, name: str, block: str) -> bool:
         return False
     path.write_text(new, encoding="utf-8")
     return True
+
+
+def add_update_readme_argument(parser: argparse.ArgumentParser, block: str) -> None:
+    """Add the ``--update-readme README`` option that rewrites the README's ``block`` block."""
+    parser.add_argument(
+        "--update-readme",
+        type=path_argument,
+        metavar="README",
+        help=f"rewrite README's {block} block",
+    )
+
+
+def update_line(command: str, readme: str | Path, changed: bool) -> str:
+    """The line a command prints after :func:`update_block`: ``command: updated README``."""
+    return f"{command}: {'updated' if changed else 'unchanged'} {readme}"

@@ -26,8 +26,8 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
-from .._output import check_file, path_argument
-from .._readme import block_of, markers, update_block
+from .._output import check_file
+from .._readme import add_update_readme_argument, block_of, markers, update_block, update_line
 from ..config import scenario_names
 from ..errors import ConfigError, Fr5AdmittanceError
 from ..plants.registry import PLANTS
@@ -225,7 +225,7 @@ def _main(args: argparse.Namespace) -> int:
         name = readme_block_name(args.scenario)
         changed = update_block(args.update_readme, name, readme_block(args.scenario, summaries))
         print(
-            f"compare: {'updated' if changed else 'unchanged'} {args.update_readme}",
+            update_line("compare", args.update_readme, changed),
             file=sys.stderr,
         )
     if args.json:
@@ -266,10 +266,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--allow-unstable", action="store_true", help="run settings the stability checks reject"
     )
-    parser.add_argument(
-        "--update-readme",
-        type=path_argument,
-        metavar="README",
-        help="rewrite README's league block",
-    )
+    add_update_readme_argument(parser, "league")
     parser.set_defaults(func=_main)

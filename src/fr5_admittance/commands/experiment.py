@@ -20,7 +20,8 @@ import json
 import sys
 import time
 
-from .._output import check_file, path_argument
+from .._output import check_file
+from .._readme import add_update_readme_argument, update_line
 from ..errors import ConfigError
 from ..plants.registry import PLANTS
 
@@ -46,7 +47,7 @@ def _main(args: argparse.Namespace) -> int:
     if args.update_readme is not None:
         changed = update_readme(args.update_readme, readme_block(results, settings))
         print(
-            f"experiment: {'updated' if changed else 'unchanged'} {args.update_readme}",
+            update_line("experiment", args.update_readme, changed),
             file=sys.stderr,
         )
     print(f"experiment: done in {time.perf_counter() - started:.1f} s", file=sys.stderr)
@@ -71,10 +72,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="KIND",
         help="plant to drive: " + ", ".join(PLANTS.names()) + " (default: the scenarios' own)",
     )
-    parser.add_argument(
-        "--update-readme",
-        type=path_argument,
-        metavar="README",
-        help="rewrite README's experiment block",
-    )
+    add_update_readme_argument(parser, "experiment")
     parser.set_defaults(func=_main)

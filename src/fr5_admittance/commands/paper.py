@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 from .._output import check_file, check_folder, path_argument
+from .._readme import add_update_readme_argument, update_line
 from ..errors import ConfigError
 from ..paper.settings import PAPER_SCHEMA, load_settings
 from ..sim.resources import check_estimate
@@ -70,9 +71,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--allow-unstable", action="store_true", help="run unstable settings to show divergence"
     )
-    parser.add_argument(
-        "--update-readme", type=path_argument, metavar="README", help="rewrite README's paper block"
-    )
+    add_update_readme_argument(parser, "paper")
     parser.add_argument(
         "--force",
         action="store_true",
@@ -132,7 +131,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         )
         relative = Path(os.path.relpath(sine.resolve(), args.update_readme.resolve().parent))
         changed = update_readme(args.update_readme, readme_block(rep, relative.as_posix()))
-        progress(f"paper: {'updated' if changed else 'unchanged'} {args.update_readme}")
+        progress(update_line("paper", args.update_readme, changed))
     progress(f"paper: done in {time.perf_counter() - started:.1f} s")
     if args.json:
         print(json.dumps(to_json(rep), allow_nan=False))

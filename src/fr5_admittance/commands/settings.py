@@ -14,8 +14,8 @@ import json
 import sys
 from typing import Any
 
-from .._output import check_file, path_argument
-from .._readme import block_of, markers, update_block
+from .._output import check_file
+from .._readme import add_update_readme_argument, block_of, markers, update_block, update_line
 
 __all__ = ["README_BLOCK", "readme_block", "readme_block_of", "register", "rows", "table"]
 
@@ -90,7 +90,7 @@ def _main(args: argparse.Namespace) -> int:
     if args.update_readme is not None:
         changed = update_block(args.update_readme, README_BLOCK, readme_block(listing))
         print(
-            f"settings: {'updated' if changed else 'unchanged'} {args.update_readme}",
+            update_line("settings", args.update_readme, changed),
             file=sys.stderr,
         )
     if args.json:
@@ -109,10 +109,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    parser.add_argument(
-        "--update-readme",
-        type=path_argument,
-        metavar="README",
-        help="rewrite README's settings block",
-    )
+    add_update_readme_argument(parser, "settings")
     parser.set_defaults(func=_main)

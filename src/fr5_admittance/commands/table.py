@@ -16,8 +16,8 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from .._output import check_file, path_argument
-from .._readme import block_of, markers, update_block
+from .._output import check_file
+from .._readme import add_update_readme_argument, block_of, markers, update_block, update_line
 from ..config import scenario_names
 
 __all__ = [
@@ -102,9 +102,7 @@ def _main(args: argparse.Namespace) -> int:
     summaries = run_table(lambda line: print(line, file=sys.stderr))
     if args.update_readme is not None:
         changed = update_block(args.update_readme, README_BLOCK, readme_block(summaries))
-        print(
-            f"table: {'updated' if changed else 'unchanged'} {args.update_readme}", file=sys.stderr
-        )
+        print(update_line("table", args.update_readme, changed), file=sys.stderr)
     if args.json:
         print(json.dumps({"table": summaries}))
     else:
@@ -121,10 +119,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    parser.add_argument(
-        "--update-readme",
-        type=path_argument,
-        metavar="README",
-        help="rewrite README's whole-arm block",
-    )
+    add_update_readme_argument(parser, "whole-arm")
     parser.set_defaults(func=_main)

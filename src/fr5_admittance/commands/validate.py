@@ -27,8 +27,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from .._output import check_file, path_argument
-from .._readme import block_of, markers, update_block
+from .._output import check_file
+from .._readme import add_update_readme_argument, block_of, markers, update_block, update_line
 from ..config import scenario_names
 from ..control.registry import controller_kinds
 from ..errors import ConfigError, Fr5AdmittanceError
@@ -292,7 +292,7 @@ def _main(args: argparse.Namespace) -> int:
     say(f"validate: {len(rows)} runs in {took} (estimated {human_seconds(seconds)})")
     if args.update_readme is not None:
         changed = update_block(args.update_readme, README_BLOCK, readme_block(rows))
-        say(f"validate: {'updated' if changed else 'unchanged'} {args.update_readme}")
+        say(update_line("validate", args.update_readme, changed))
     _print(rows, args.json)
     failed = [r for r in rows if r["status"] != "completed"]
     for r in failed:
@@ -343,12 +343,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="KEY=VALUE",
         help="override a setting in every run",
     )
-    parser.add_argument(
-        "--update-readme",
-        type=path_argument,
-        metavar="README",
-        help="rewrite README's comparison block",
-    )
+    add_update_readme_argument(parser, "comparison")
     parser.add_argument(
         "--force", action="store_true", help="run even if estimated longer than an hour"
     )
