@@ -54,6 +54,17 @@ def test_a_dry_run_away_from_the_start_pose_says_where_to_move(tmp_path, capsys)
     assert stats["servoj"] == 0 and not stats["events"]
 
 
+def test_a_dry_run_with_nothing_listening_says_so_on_stderr(tmp_path, capsys):
+    with socket.socket() as free:  # a port nobody listens on
+        free.bind(("127.0.0.1", 0))
+        port = free.getsockname()[1]
+    code, report, err = polish(port, tmp_path, capsys, extra=["--dry-run"])
+    assert code == EXIT_CODES["connection_lost"] and report["ready"] is False
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: dry run on fr5://127.0.0.1:")
+    assert "connection refused" in lines[0] and not list(tmp_path.iterdir())
+
+
 def test_a_dry_run_in_words(tmp_path):
     with emulated() as (_, server):
         argv = ["polish", "--scenario", "fr5-experiment", "--dry-run"]

@@ -233,3 +233,11 @@ def test_the_shipped_specs_use_keys_of_the_settings_vocabulary():
         table = tomllib.loads(spec_path(name).read_text())
         for key in [*table.get("axes", {}), *table.get("set", {})]:
             assert key in schema.settings, (name, key)
+
+
+def test_resume_of_a_folder_without_a_sweep_is_refused_before_anything_runs(tmp_path, capsys):
+    out = tmp_path / "typo"
+    assert main(["sweep", "aac-stability", "--resume", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--resume" in err[0] and str(out) in err[0], err
+    assert not out.exists()

@@ -356,6 +356,14 @@ def _main(args: argparse.Namespace) -> int:
             print(json.dumps(report))
         else:
             _print_dry_run(report)
+        failed = [check for check in report["checks"] if not check["ok"]]
+        if failed:
+            first = failed[0]
+            print(
+                f"error: dry run on {args.robot}: not ready ({report['status']}): "
+                f"{first['name']}: {first['detail']}",
+                file=sys.stderr,
+            )
         return exit_code(report["status"])
     try:
         summary = run_polish(

@@ -93,6 +93,14 @@ def _main(args: argparse.Namespace) -> int:
 
     spec = load_spec(args.spec)
     out = Path(args.out) if args.out else DEFAULT_OUT / Path(args.spec).stem
+    if args.resume:
+        from ..sweep.table import has_results
+
+        if not has_results(out):
+            raise ConfigError(
+                f"--resume: {str(out)!r} holds no sweep to resume; expected the --out folder of "
+                "an earlier run of this spec, or leave out --resume"
+            )
     if args.dry_run:
         import os
 

@@ -174,6 +174,12 @@ def read_meta(folder: str | Path) -> dict[str, Any] | None:
         ) from None
 
 
+def has_results(folder: str | Path) -> bool:
+    """Whether ``folder`` holds rows of a sweep (its table or parts of it)."""
+    folder = Path(folder)
+    return (folder / RESULTS_FILE).is_file() or bool(_parts(folder))
+
+
 def _parts(folder: Path) -> list[Path]:
     parts = folder / PARTS_DIR
     if not parts.is_dir():
