@@ -248,11 +248,18 @@ def test_measured_stiffness_is_the_set_one(surface):
     assert result.depth == pytest.approx(0.002, rel=0.01)
 
 
-def test_stiffness_across_a_tilted_tool_is_k_over_cos_squared():
+def test_stiffness_along_the_normal_of_a_part_tilted_under_the_tool_is_the_set_one():
+    """The tip's spring along the tool is k cos^2(theta): along the normal the contact is k.
+
+    As the kinematic plant's spring contact; held at k it would be k / cos^2 (+3 % at 10 deg).
+    """
     surface = InclinedPlane.from_angle(math.radians(10.0), T_world_part=part_at(0.25))
-    result = measure_stiffness(MujocoPlant(surface))
-    assert result.expected == pytest.approx(K_E / math.cos(math.radians(10.0)) ** 2, rel=1e-4)
-    assert result.stiffness == pytest.approx(result.expected, rel=0.03)  # sphere vs point
+    plant = MujocoPlant(surface)
+    result = measure_stiffness(plant)
+    assert result.expected == pytest.approx(K_E, rel=1e-6)
+    assert result.stiffness == pytest.approx(K_E, rel=0.03)  # sphere vs point (+1.3 %)
+    spring = plant.model.jnt_stiffness[plant.index.tip_joint]
+    assert spring == pytest.approx(K_E * math.cos(math.radians(10.0)) ** 2, rel=1e-3)
 
 
 def test_height_fields_are_the_surface():

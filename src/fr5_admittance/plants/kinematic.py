@@ -42,9 +42,10 @@ class KinematicPlant:
         tool_frame: the frame of the tool tip (where the contact acts).
         sensor_frame: the frame of the F/T sensor.
         tool_weight: ``(mass [kg], centre of mass (3,) [m] in the sensor frame)`` of the tool
-            below the sensor, whose weight the reading then includes as a real sensor's does
-            (statically: the kinematic arm has no inertia); ``None``: the reading is the
-            contact alone.
+            below the sensor, whose weight and inertia the reading then includes as a real
+            sensor's does: ``m g - m a``, ``a`` the centre of mass's acceleration (its second
+            difference over the period, the actual joints' kinematics; the tool's rotational
+            inertia left out); ``None``: the reading is the contact alone.
     """
 
     def __init__(
@@ -95,16 +96,31 @@ class KinematicPlant:
         if self.tool_weight is None:
             self.sensor.reset()
         else:  # the delay line and filter start holding the weight, as at rest
+            self._com_history = [self._com()] * 2
             f, m = np.split(np.array(self._weight()), 2)
             R = self._R_sensor
             self.sensor.reset(np.concatenate((R.T @ f, R.T @ m)))
         return self._observe()
 
+    def _com(self) -> np.ndarray:
+        """The tool's centre of mass in the world [m]."""
+        return self._p_sensor + self._R_sensor @ self.tool_weight[1]
+
     def _weight(self) -> tuple[float, ...]:
         """The tool's weight as a wrench (world axes, about the sensor) [N, N m]."""
-        mass, com = self.tool_weight
-        c = self._p_sensor + self._R_sensor @ com
-        return wrench_about((0.0, 0.0, -mass * STANDARD_GRAVITY), c, self._p_sensor)
+        weight = (0.0, 0.0, -self.tool_weight[0] * STANDARD_GRAVITY)
+        return wrench_about(weight, self._com(), self._p_sensor)
+
+    def _tool_load(self) -> tuple[float, ...]:
+        """Weight less inertia, ``m g - m a`` (world axes, about the sensor) [N, N m]."""
+        mass = self.tool_weight[0]
+        c = self._com()
+        c1, c2 = self._com_history
+        self._com_history = [c, c1]
+        a = (c - 2.0 * c1 + c2) / (self.dt * self.dt)
+        ax, ay, az = a.tolist()
+        load = (-mass * ax, -mass * ay, -mass * (az + STANDARD_GRAVITY))
+        return wrench_about(load, c, self._p_sensor)
 
     def step(self, q_cmd: np.ndarray) -> Observation:
         """Send ``q_cmd`` [rad] to the servo for one period; return the next reading."""
@@ -124,8 +140,8 @@ class KinematicPlant:
         wrench = wrench_about(state.force_world, tip, self._p_sensor)
         (_, _, zx), (_, _, zy), (_, _, zz) = self._R_tool.tolist()
         along_tool = -(wrench[0] * zx + wrench[1] * zy + wrench[2] * zz)
-        if self.tool_weight is not None:  # the sensor reads the weight, the part does not
-            wrench = tuple(a + b for a, b in zip(wrench, self._weight(), strict=True))
+        if self.tool_weight is not None:  # the sensor reads the tool, the part does not
+            wrench = tuple(a + b for a, b in zip(wrench, self._tool_load(), strict=True))
         reading = self.sensor.measure(wrench, self._R_sensor)
         self.truth = Truth(
             state.force_world,
@@ -217,7 +233,8 @@ KINEMATIC_SETTINGS = (
         "sensor.tool_weight",
         False,
         "",
-        "the reading includes the tool's weight (robot.tool_mass), as a real sensor's does",
+        "the reading includes the tool's weight and inertia (robot.tool_mass), as a real "
+        "sensor's does",
         kind="bool",
     ),
 )

@@ -175,6 +175,15 @@ POLISH_SCHEMA = Schema(
             kind="floats",
         ),
         _s(
+            "payload.inertia",
+            True,
+            "",
+            "with the weight, take the tool's inertia off the readings: its mass times the "
+            "acceleration of its centre of mass, from the measured joints, delayed and "
+            "low-passed like the reading (sensor.delay_ticks, sensor.cutoff_hz)",
+            kind="bool",
+        ),
+        _s(
             "payload.tilt",
             0.6,
             "rad",

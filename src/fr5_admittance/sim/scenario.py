@@ -35,7 +35,7 @@ from ..planning import Phase
 from ..plants.registry import PLANTS
 from ..robot import RobotModel, load_robot
 from ..runner import Runner, true_force_block
-from ..stack.payload import Calibration, Payload, calibration_poses, check_poses
+from ..stack.payload import Calibration, Payload, ToolInertia, calibration_poses, check_poses
 from ..stack.stack import ControllerStack
 from ..stack.supervisor import Supervisor
 from ..stack.tilt import ToolTilt
@@ -275,6 +275,10 @@ def build(
         estimating=estimating,
     )
     mode = payload_mode(config)
+    if mode != "off" and config["payload.inertia"]:
+        stack.inertia = ToolInertia(
+            dt, config["sensor.delay_ticks"], config["sensor.cutoff_hz"] or None
+        )
     if mode == "stored":
         stack.payload = Payload(config["payload.mass"], tuple(config["payload.com"]))
     calibration = None

@@ -13,6 +13,19 @@ sensor's offsets. :func:`identify_payload` fits ``m``, ``b_F`` (linear in them) 
 orientations; :class:`Payload` gives the weight's wrench at any orientation, which the stack
 subtracts. :func:`calibration_poses` plans the orientations: the wrist tilted both ways about
 two axes and turned, from a pose lifted off the part.
+
+In motion the sensor also reads the tool's inertia: the flange pushes the tool's mass along,
+so the reading is ``contact + weight - m a`` with ``a`` the acceleration of the tool's centre
+of mass (in sensor axes; its moment ``c x (-m a)`` about the sensor). :class:`ToolInertia`
+gives ``m a`` from the measured joints' kinematics (the centre of mass's second difference
+over the control period), delayed and low-passed as the sensor's reading is, for the stack to
+add back. Left out: the tool's rotational inertia (``I alpha + omega x I omega`` in the
+moments; the identification does not find ``I``), which the pressing force does not contain.
+Why it matters: an admittance controller whose virtual mass is not well above the tool's
+mass, fed a reading with the tool's inertia in it, closes a loop of gain near one at the
+control rate (the tool's ``m a`` is read as contact force, turned into motion, read again):
+measured on the MuJoCo arm, a 1.2 kg tool under a 1 kg virtual mass chattered at half the
+control rate until the force limit stopped the run.
 """
 
 from __future__ import annotations
@@ -30,6 +43,7 @@ __all__ = [
     "Calibration",
     "MIN_SINGULAR_RATIO",
     "Payload",
+    "ToolInertia",
     "calibration_poses",
     "check_poses",
     "force_design",
@@ -118,6 +132,80 @@ class Payload:
             "residual_N": self.residual,
             "poses": self.poses,
         }
+
+
+class ToolInertia:
+    """The tool's inertia as the sensor reads it: ``m a`` of its centre of mass, shaped.
+
+    Each :meth:`wrench` call is one tick: the centre of mass's world position (from the
+    sensor's pose and :attr:`Payload.com`), its second difference over ``dt`` (zero on the
+    first tick after :meth:`reset`, the arm at rest), times the mass, in sensor axes, with
+    its moment about the sensor; then the same transport delay and first-order low-pass as
+    the sensor's reading (its ``delay_ticks`` and ``cutoff_hz``), so the two cancel.
+
+    Args:
+        dt: control period [s].
+        delay_ticks: the reading's transport delay [ticks].
+        cutoff_hz: the reading's low-pass cut-off [Hz], ``None`` for none.
+    """
+
+    def __init__(self, dt: float, delay_ticks: int = 0, cutoff_hz: float | None = None) -> None:
+        if not dt > 0.0:
+            raise InvalidParameter("dt", dt, "> 0 [s]")
+        if delay_ticks < 0:
+            raise InvalidParameter("delay_ticks", delay_ticks, ">= 0")
+        if cutoff_hz is not None and not cutoff_hz > 0.0:
+            raise InvalidParameter("cutoff_hz", cutoff_hz, "> 0 [Hz] or None")
+        self.dt, self.delay_ticks, self.cutoff_hz = dt, int(delay_ticks), cutoff_hz
+        self._inv_dt2 = 1.0 / (dt * dt)
+        self._alpha = 1.0 if cutoff_hz is None else 1.0 - math.exp(-2.0 * math.pi * cutoff_hz * dt)
+        self.reset()
+
+    def reset(self) -> None:
+        """At rest: no acceleration, the delay line and the filter empty."""
+        self._c1: tuple[float, float, float] | None = None
+        self._c2 = self._c1
+        self._line = [(0.0,) * 6] * (self.delay_ticks + 1)
+        self._head = 0
+        self._filtered = (0.0,) * 6
+
+    def wrench(self, payload: Payload, placement) -> tuple[float, ...]:
+        """This tick's ``(m a, c x m a)`` [N, N m] in sensor axes; ``placement`` the sensor's.
+
+        ``placement`` is the sensor's pose in the world (``pinocchio.SE3``, at the measured
+        joints). Subtracted from the reading's inertia term ``-m a``: add it to the reading.
+        """
+        (xx, xy, xz), (yx, yy, yz), (zx, zy, zz) = placement.rotation.tolist()
+        px, py, pz = placement.translation.tolist()
+        cx, cy, cz = payload.com
+        c = (
+            px + xx * cx + xy * cy + xz * cz,
+            py + yx * cx + yy * cy + yz * cz,
+            pz + zx * cx + zy * cy + zz * cz,
+        )
+        c1 = self._c1 or c
+        c2 = self._c2 or c1
+        self._c2, self._c1 = c1, c
+        s = payload.mass * self._inv_dt2
+        ax, ay, az = (
+            (c[0] - 2.0 * c1[0] + c2[0]) * s,
+            (c[1] - 2.0 * c1[1] + c2[1]) * s,
+            (c[2] - 2.0 * c1[2] + c2[2]) * s,
+        )
+        # R^T (m a): in sensor axes, and its moment about the sensor
+        fx = xx * ax + yx * ay + zx * az
+        fy = xy * ax + yy * ay + zy * az
+        fz = xz * ax + yz * ay + zz * az
+        line = self._line
+        line[self._head] = (fx, fy, fz, cy * fz - cz * fy, cz * fx - cx * fz, cx * fy - cy * fx)
+        self._head = (self._head + 1) % len(line)
+        delayed = line[self._head]
+        a = self._alpha
+        if a < 1.0:
+            f = self._filtered
+            delayed = tuple(fi + a * (di - fi) for fi, di in zip(f, delayed, strict=True))
+        self._filtered = delayed
+        return delayed
 
 
 @dataclass(frozen=True)

@@ -6,8 +6,9 @@ whether a kinematic model, a physics engine or the real FR5 answers. A tick is t
 in the order the data flows:
 
 1. :meth:`~ControllerStack.sense`: the tool tip of the measured joints (for the supervisor
-   and the log) and the pressing force along the tool axis, the tool's weight taken off
-   when the stack knows its :class:`~.payload.Payload`;
+   and the log) and the pressing force along the tool axis, the tool's weight (and, with a
+   :class:`~.payload.ToolInertia`, its inertia) taken off when the stack knows its
+   :class:`~.payload.Payload`;
 2. :meth:`~ControllerStack.supervise`: the supervisor (a policy object) judges the reading
    (a bad one is replaced by the last good one), the force limit and the workspace box;
 3. :meth:`~ControllerStack.estimate`: the online estimate of the contact (stiffness, the
@@ -46,7 +47,7 @@ from ..ik import DiffIK, FrameTask
 from ..planning import Phase
 from ..planning.path import PolishingPath
 from ..robot import RobotModel
-from .payload import Payload
+from .payload import Payload, ToolInertia
 from .record import (
     SAFETY_CLAMPED,
     SAFETY_HELD_READING,
@@ -91,6 +92,8 @@ class ControllerStack:
         estimating: run the estimator each tick; ``None``: when the controller (it has an
             ``observe`` hook) or the orientation stage reads the estimate. A stack that does
             not estimate logs NaN estimates (the estimator costs about a quarter of a tick).
+        inertia: the tool's inertia on the sensor, which :meth:`sense` takes off with the
+            weight (needs a :attr:`payload`); ``None``: the weight only.
 
     Attributes:
         payload: the tool on the sensor, whose weight :meth:`sense` takes off each reading
@@ -113,6 +116,7 @@ class ControllerStack:
         tilt: ToolTilt | None = None,
         sensor_frame: str = "ft_sensor",
         estimating: bool | None = None,
+        inertia: ToolInertia | None = None,
     ) -> None:
         self.robot, self.path, self.controller = robot, path, controller
         self.ik, self.frame_task, self.force = ik, frame_task, force
@@ -123,6 +127,7 @@ class ControllerStack:
         self._tool_id = robot.frame_id(tool_frame)
         self._sensor_id = robot.frame_id(sensor_frame)
         self.payload: Payload | None = None
+        self.inertia = inertia
         self._measured = robot.model.createData()  # kinematics of the measured joints
         self.estimator = estimator or ContactEstimator(dt, ContactRLS(dt), NormalEstimator(dt))
         self.tilt = tilt
@@ -156,6 +161,8 @@ class ControllerStack:
         self.estimator.reset(tuple(T.n_out[0]), 0.0)
         if self.tilt is not None:
             self.tilt.reset()
+        if self.inertia is not None:
+            self.inertia.reset()
         self._sensed = self.robot.data  # the kinematics sense() read the tool from
         self._tip_prev: list[float] | None = None
         self.e_prev = 0.0
@@ -222,8 +229,9 @@ class ControllerStack:
         The tip comes from the IK's own kinematics when the measured joints are the last
         command (an ideal servo: no second FK), else from an FK of its own. The pressing
         force is ``-Fz`` in the sensor frame, whose z is the tool's, after the tool's weight
-        at the measured orientation is taken off (with a :attr:`payload`). The raw reading
-        is what the supervisor checks against the sensor's range.
+        at the measured orientation is taken off (with a :attr:`payload`), and its inertia
+        (with an :attr:`inertia` too). The raw reading is what the supervisor checks against
+        the sensor's range.
         """
         q, wrench = observation.q, observation.wrench
         if q.tolist() == self._q_cmd_floats:
@@ -239,9 +247,13 @@ class ControllerStack:
         if self.payload is None:
             self._compensated = wrench
             return tip, -wrench.item(2), wrench
-        weight = self.payload.wrench(data.oMf[self._sensor_id].rotation)
-        self._compensated = wrench - np.asarray(weight)
-        return tip, weight[2] - wrench.item(2), wrench
+        sensor = data.oMf[self._sensor_id]
+        tool = self.payload.wrench(sensor.rotation)
+        if self.inertia is not None:  # the reading is contact + weight - m a
+            inertial = self.inertia.wrench(self.payload, sensor)
+            tool = tuple(w - i for w, i in zip(tool, inertial, strict=True))
+        self._compensated = wrench - np.asarray(tool)
+        return tip, tool[2] - wrench.item(2), wrench
 
     def sensor_rotation(self, q: np.ndarray) -> np.ndarray:
         """The F/T sensor's orientation in the world at joints ``q`` (3, 3)."""

@@ -35,9 +35,13 @@ What is simulated (the model is built by :mod:`.model`):
   and damping ``contact_damping`` [N s/m], resting on a stop in the air, carrying a sphere of
   ``tip_radius`` whose lowest point is the tip. Together they have the inertia of sensor disk
   + spindle + pad (:class:`~fr5_admittance.robot.tool.PolishingTool`). The tip-part contact
-  is near-rigid, so the spring is the contact compliance: a point contact at the tip of
-  stiffness ``k`` along the tool axis, ``k / cos^2(theta)`` along a normal at ``theta`` to it
-  (``Truth.stiffness`` says which). MuJoCo's ``solref`` is no stiffness in N/m; a sprung
+  is near-rigid, so the spring is the contact compliance. A spring ``s`` along the tool axis
+  under a surface whose normal is at ``theta`` to it is ``s / cos^2(theta)`` stiff along the
+  normal; each period the spring (and its damper) is set to ``k cos^2(theta)`` of the real
+  surface under the tip, so that the contact is ``k`` [N/m] stiff along the surface's normal,
+  as the kinematic plant's spring contact is (``Truth.stiffness``: ``k``). With the spring
+  held at ``k`` the two plants' contacts differ on a tilted surface (measured on
+  ``paper-sine``, 17 degrees of tilt: the true steady band 12 % narrower on MuJoCo). MuJoCo's ``solref`` is no stiffness in N/m; a sprung
   workpiece was tried first and lost contact whenever the tool moved jerkily (8 ms periods)
   or slid with friction.
 - **Friction**: MuJoCo's contact is frictionless; the plant applies the kinematic contact's
@@ -120,6 +124,9 @@ STIFF_TAU_STEPS = 2.0  # servo_tau = 0: the lag of this many physics steps, and 
 #: 0.1 ms steps: the sensor minus the contact force followed the tool's acceleration as if
 #: 5.4 kg moved (tau = 0.2 ms), 2.2 kg (1 ms), 1.55 kg (3 ms); the tool is 1.2 kg.
 STIFF_TAU = 0.002
+#: Below this cos^2 of the tool's angle to the surface normal the tip's spring is not scaled
+#: (a tool lying along the surface: no pressing along its axis to speak of).
+MIN_COS_SQUARED = 1e-6
 SPRING_STEP_LIMIT = 0.5  # [-] largest omega * h of the sprung tip (MuJoCo's springs: explicit)
 DAMPER_STEP_LIMIT = 2.0  # [-] largest b * h / m of the sprung tip against the stiff contact
 ABSOLUTE_DT_TOLERANCE = 1e-9  # [s] timestep * substeps must equal dt to this
@@ -349,7 +356,8 @@ class MujocoPlant:
         self.sensor = sensor
         self.truth = NO_TRUTH
         self.kp = self.kv = np.zeros(len(ARM_JOINTS))
-        self._k = k0
+        self._k = k0  # the sprung tip's spring [N/m] now
+        self._k0 = k0
         self._eye = np.eye(3)
         self._force6 = np.zeros(6)
         self._friction = (0.0, 0.0, 0.0)  # applied over the period [N], world
@@ -376,6 +384,8 @@ class MujocoPlant:
         """Cache views into MuJoCo's arrays (they live as long as model and data)."""
         m, d, ix = self.model, self.data, self.index
         self._qpos, self._qvel, self._ctrl = d.qpos, d.qvel, d.ctrl
+        self._qacc, self._qvel_before = d.qacc, np.zeros(m.nv)
+        self._inv_h = 1.0 / self.settings.timestep
         self._sensordata = d.sensordata
         self._tip_pos = d.site_xpos[ix.tip_site]
         self._sensor_R = d.site_xmat[ix.sensor_site]
@@ -388,6 +398,9 @@ class MujocoPlant:
         self._half_step = 0.5 * self.settings.timestep
         self._friction_mu = self.settings.friction
         self._jnt_stiffness = m.jnt_stiffness
+        self._dof_damping = m.dof_damping
+        self._tip_joint = ix.tip_joint
+        self._tip_dof = int(m.jnt_dofadr[ix.tip_joint])
         self._gain, self._bias = m.actuator_gainprm, m.actuator_biasprm
         self._arm = ix.arm_qpos
         if np.array_equal(ix.arm_qpos, np.arange(len(ARM_JOINTS))):
@@ -418,9 +431,8 @@ class MujocoPlant:
         self._qpos[ix.arm_qpos] = q0
         self._ctrl[:] = q0
         self._tick = 0
-        if self._varying:
-            mujoco.mj_kinematics(m, d)
-            self._set_stiffness(0.0, np.array(self._tip_pos))
+        mujoco.mj_kinematics(m, d)
+        self._set_stiffness(0.0, np.array(self._tip_pos))
         self._set_gains()
         mujoco.mj_kinematics(m, d)
         self._qpos[ix.tip_qpos] = self._rest_deflection()
@@ -447,8 +459,7 @@ class MujocoPlant:
             line[self._head] = np.array(q_cmd, dtype=float)  # a copy: the caller may reuse it
             self._head = (self._head + 1) % len(line)
             self._ctrl[:] = line[self._head]  # the command sent servo_delay_ticks ago
-        if self._varying:
-            self._set_stiffness(self._tick * self.dt, self._tip_pos)
+        self._set_stiffness(self._tick * self.dt, self._tip_pos)
         if self._friction_mu > 0.0:
             self._apply_friction()
         ax, ay, az = self._tip_pos.tolist()
@@ -457,7 +468,7 @@ class MujocoPlant:
         if substeps == 1:
             if patched:
                 self._place_patch()
-            mujoco.mj_step(m, d)
+            self._physics_step()
             f0, f1, f2, t0, t1, t2 = self._ft.tolist()
             force = self._tip_force.tolist()
         else:  # the means over the period of what MuJoCo applied in each physics step
@@ -465,7 +476,7 @@ class MujocoPlant:
             for _ in range(substeps):
                 if patched:
                     self._place_patch()
-                mujoco.mj_step(m, d)
+                self._physics_step()
                 ft += self._ft
                 tip_force += self._tip_force
             f0, f1, f2, t0, t1, t2 = (ft / substeps).tolist()
@@ -486,6 +497,29 @@ class MujocoPlant:
         # MuJoCo's site sensors: what the flange exerts on the tool; ours: the opposite
         reading = self.sensor.measure((-f0, -f1, -f2, -t0, -t1, -t2), self._eye)
         return Observation(t, self._qpos[self._arm].copy(), np.asarray(reading))
+
+    def _physics_step(self) -> None:
+        """One ``mj_step``, its F/T sensors re-evaluated with the accelerations it applied.
+
+        MuJoCo evaluates the force and torque sensors in ``mj_forward``, with the explicit
+        accelerations ``M^-1 f``; the implicit integrator then moves the joints with those of
+        ``(M + h D)^-1 f``, ``D`` the servo's damping. With the damping-dominated joint loop
+        here (``h kv / I`` up to ~5) the two differ several-fold, and the sensors read tool
+        inertia the motion does not have (measured: 6.7x the actual joint acceleration, 221 N
+        against 38 N of ``m a`` at a 50 Hz wrist oscillation in the air). So the sensors are
+        evaluated again at the step's start state with the acceleration the step applied,
+        ``(v' - v) / h``: the reading then is the contact, the weight and the inertia of the
+        motion that happened.
+        """
+        m, d = self.model, self.data
+        before = self._qvel_before
+        before[:] = self._qvel
+        mujoco.mj_step(m, d)
+        qacc = self._qacc
+        np.subtract(self._qvel, before, out=qacc)
+        qacc *= self._inv_h
+        mujoco.mj_rnePostConstraint(m, d)
+        mujoco.mj_sensorAcc(m, d)
 
     def close(self) -> None:
         """Drop the MuJoCo model and data (the plant cannot be stepped after this)."""
@@ -586,14 +620,25 @@ class MujocoPlant:
         self._bias[: len(ARM_JOINTS), 1] = -self.kp
         self._bias[: len(ARM_JOINTS), 2] = -self.kv
 
-    def _set_stiffness(self, t: float, p_tip: np.ndarray) -> bool:
-        """Apply the stiffness law at ``t``, ``p_tip``; return whether it changed."""
-        k = float(self._stiffness(t, p_tip))
-        if k == self._k:
-            return False
-        self._k = k
-        self._jnt_stiffness[self.index.tip_joint] = k
-        return True
+    def _set_stiffness(self, t: float, p_tip: np.ndarray) -> None:
+        """Set the tip's spring for the coming period: ``k(t, p_tip) cos^2(theta)``.
+
+        ``theta`` is the angle between the tool axis and the real surface's normal nearest
+        the tip: the contact is then ``k`` stiff along that normal (see the module doc). The
+        damper is scaled alike.
+        """
+        k = float(self._stiffness(t, p_tip)) if self._varying else self._k0
+        x, y, z = p_tip.tolist()
+        _, nx, ny, nz = self.surface.distance_normal_xyz(x, y, z)
+        R = self._tip_R
+        cos = nx * R[2] + ny * R[5] + nz * R[8]
+        share = cos * cos if cos * cos > MIN_COS_SQUARED else 1.0
+        spring = k * share
+        if spring == self._k:
+            return
+        self._k = spring
+        self._jnt_stiffness[self._tip_joint] = spring
+        self._dof_damping[self._tip_dof] = self.settings.contact_damping * share
 
     def _rest_deflection(self) -> float:
         """The tip slide [m] that puts the tip on the surface if the tool starts in it."""
