@@ -17,6 +17,7 @@ from fr5_admittance.sim.scenario import build
 from fr5_admittance.stack.payload import (
     Calibration,
     Payload,
+    ToolInertia,
     calibration_poses,
     check_poses,
     identify_payload,
@@ -147,6 +148,64 @@ def test_stored_payload_is_used_and_off_means_raw():
     assert summary_force == pytest.approx(stored.true_metrics.summary()["peak_N"], rel=1e-3)
     off = _runner("kinematic", **{"payload.compensation": "off"})
     assert off.calibration is None and off.stack.payload is None
+
+
+def _force_trace(**sets) -> np.ndarray:
+    runner = build(
+        load_scenario(
+            "fr5-experiment",
+            overrides={
+                "robot.tool_mass": TOOL_MASS,
+                "sensor.noise_std": 0.0,
+                "path.length": 0.03,
+                **sets,
+            },
+        )
+    )
+    runner.run()
+    assert runner.log.meta["status"] == "completed"
+    return runner.log.arrays["force_measured"][: runner.log.ticks]
+
+
+def test_weight_and_inertia_compensated_give_the_force_of_a_sensor_without_the_tool():
+    """The kinematic sensor reads m g - m a; the stack, knowing the tool, takes both off.
+
+    Through the sensor's 100 Hz low-pass (the scenario's): the compensation shapes its
+    estimate as the reading is shaped. Without the inertia term the force the controller sees
+    keeps the tool's m a.
+    """
+    stored = {
+        "sensor.tool_weight": True,
+        "payload.compensation": "stored",
+        "payload.mass": TOOL_MASS,
+        "payload.com": TRUE_COM.tolist(),
+    }
+    bare = _force_trace()
+    compensated = _force_trace(**stored)
+    np.testing.assert_allclose(compensated, bare, rtol=0.0, atol=1e-6)
+    weight_only = _force_trace(**stored, **{"payload.inertia": False})
+    assert np.max(np.abs(weight_only - bare)) > 0.01  # [N] the tool's m a, regulated on
+
+
+def test_tool_inertia_is_m_a_in_sensor_axes_delayed_and_filtered_like_the_reading():
+    payload = Payload(2.0, (0.0, 0.0, 0.1))
+    dt = 0.01
+    R = pin.utils.rpyToMatrix(0.0, 0.5 * math.pi, 0.0)  # sensor z along world -x
+    # at rest at ticks 0 and 1, then a second difference of 3 m/s^2 from tick 2 on
+    path = [np.array([0.0, 0.0, 1.5 * dt * dt * k * (k - 1)]) for k in range(7)]
+    inertia = ToolInertia(dt, delay_ticks=2)
+    out = np.array([inertia.wrench(payload, pin.SE3(R, p)) for p in path])
+    f = R.T @ np.array([0.0, 0.0, 2.0 * 3.0])  # m a in sensor axes
+    assert np.allclose(out[:4], 0.0)  # at rest (ticks 0, 1), then the delay's two ticks
+    np.testing.assert_allclose(out[4:, :3], np.tile(f, (3, 1)), atol=1e-9)
+    np.testing.assert_allclose(out[4, 3:], np.cross([0.0, 0.0, 0.1], f), atol=1e-9)
+    filtered = ToolInertia(dt, cutoff_hz=10.0)
+    out = np.array([filtered.wrench(payload, pin.SE3(R, p)) for p in path])
+    alpha = 1.0 - math.exp(-2.0 * math.pi * 10.0 * dt)
+    np.testing.assert_allclose(out[2, :3], alpha * f, atol=1e-9)
+    np.testing.assert_allclose(out[3, :3], (alpha + alpha * (1.0 - alpha)) * f, atol=1e-9)
+    with pytest.raises(InvalidParameter, match="cutoff_hz"):
+        ToolInertia(dt, cutoff_hz=0.0)
 
 
 def test_auto_is_off_without_the_weight():

@@ -159,6 +159,37 @@ def test_sensor_reads_the_tool_weight_in_our_convention(air_plant):
         np.testing.assert_allclose(reading[3:], np.cross(com, weight), atol=1e-9)
 
 
+def test_sensor_reads_the_inertia_of_the_motion_that_happened(air_plant):
+    """In motion the reading is the tool's weight less m a, a of the motion MuJoCo integrated.
+
+    A 50 Hz wrist oscillation in the air: the force on the tool (tool body and sprung tip,
+    world axes) against (m_tool + m_tip) (g - a) of their common centre of mass, ``a`` its
+    second difference over the period. MuJoCo's own sensors, evaluated with the explicit
+    accelerations, read 6.7x this inertia under the damping-dominated servo.
+    """
+    m, d, ix = air_plant.model, air_plant.data, air_plant.index
+    bodies = [ix.tip_body - 1, ix.tip_body]  # the tool, then its sprung tip
+    masses = m.body_mass[bodies]
+    assert masses.sum() == pytest.approx(air_plant.payload[0])
+    q = FR5_HOME.copy()
+    air_plant.reset(q)
+    centres, forces = [], []
+    for k in range(300):
+        q[4] = FR5_HOME[4] + 0.002 * math.sin(2.0 * math.pi * 50.0 * k * air_plant.dt)
+        obs = air_plant.step(q)
+        R = d.site_xmat[ix.sensor_site].reshape(3, 3)
+        centres.append(masses @ d.xipos[bodies] / masses.sum())
+        forces.append(R @ obs.wrench[:3])
+    centres, forces = np.array(centres), np.array(forces)
+    a = np.diff(centres, 2, axis=0) / air_plant.dt**2
+    expected = masses.sum() * (np.array([0.0, 0.0, -G]) - a)
+    error = forces[2:] - expected
+    swing = expected - expected.mean(axis=0)
+    rows = slice(100, None)  # past the start's transient
+    assert np.sqrt(np.mean(swing[rows] ** 2)) > 10.0  # [N] a motion with inertia to read
+    assert np.sqrt(np.mean(error[rows] ** 2)) < 0.05 * np.sqrt(np.mean(swing[rows] ** 2))
+
+
 def test_static_readings_identify_the_payload(air_plant):
     # least squares of F = R^T m g + b, M = c x F + b_M on the plant's own readings
     rng = np.random.default_rng(2)
