@@ -130,12 +130,6 @@ def test_quick_demo_runs_its_arm_part_on_mujoco(mujoco_demo):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="freeform on MuJoCo aborts (aborted_force_limit, exit 3): the force loop's start at "
-    "the end of the approach accelerates the 1.2 kg tool and the unfiltered reading shows "
-    "31 N in the air (see test_readme_validate.MUJOCO_ABORTS)",
-)
 def test_quick_demo_on_mujoco_completes(mujoco_demo):
     code, _, _, summary, _ = mujoco_demo
     assert summary["polish"]["status"] == "completed"

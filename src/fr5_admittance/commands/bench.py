@@ -88,14 +88,27 @@ def _mujoco_arguments(parser: argparse.ArgumentParser) -> None:
         "--ticks", type=int, help="timed polishing ticks per round and plant (default: 1000)"
     )
     parser.add_argument("--rounds", type=int, help="rounds per plant, interleaved (default: 5)")
+    parser.add_argument(
+        "--control-period",
+        type=float,
+        metavar="S",
+        help="the stack's tick [s], whole 1 ms physics steps up to 0.02 (default: 0.001; "
+        "the FR5's ServoJ period: 0.008)",
+    )
 
 
 def _mujoco_run(args: argparse.Namespace) -> list[dict[str, Any]]:
-    from ..sim.benchmark import DEFAULT_ROUNDS, DEFAULT_TICKS, run_plant_benchmark
+    from ..sim.benchmark import (
+        DEFAULT_ROUNDS,
+        DEFAULT_TICKS,
+        PLANT_BENCH_DT,
+        run_plant_benchmark,
+    )
 
     ticks = DEFAULT_TICKS if args.ticks is None else args.ticks
     rounds = DEFAULT_ROUNDS if args.rounds is None else args.rounds
-    return run_plant_benchmark(ticks=ticks, rounds=rounds)
+    period = PLANT_BENCH_DT if args.control_period is None else args.control_period
+    return run_plant_benchmark(ticks=ticks, rounds=rounds, control_period=period)
 
 
 def _mujoco_table(rows: list[dict[str, Any]]) -> str:
@@ -118,8 +131,8 @@ BENCHMARKS: dict[str, Benchmark] = {
         _loop_table,
     ),
     "mujoco": Benchmark(
-        "a 1 kHz polishing run on the MuJoCo plant: real-time factor, physics vs stack, "
-        "next to the kinematic plant",
+        "a polishing run on the MuJoCo plant (1 kHz physics, the stack at 1 kHz or "
+        "--control-period): real-time factor, physics vs stack, next to the kinematic plant",
         _mujoco_arguments,
         _mujoco_run,
         _mujoco_table,

@@ -176,11 +176,14 @@ POLISH_SCHEMA = Schema(
         ),
         _s(
             "payload.inertia",
-            True,
+            False,
             "",
             "with the weight, take the tool's inertia off the readings: its mass times the "
-            "acceleration of its centre of mass, from the measured joints, delayed and "
-            "low-passed like the reading (sensor.delay_ticks, sensor.cutoff_hz)",
+            "acceleration of its centre of mass (the measured joints' second difference), "
+            "delayed and low-passed like the reading (sensor.delay_ticks, sensor.cutoff_hz); "
+            "off by default: its estimate leads the reading of a sensor that averages over a "
+            "long control period, and the force limit's look-ahead reads the lead as a rising "
+            "force",
             kind="bool",
         ),
         _s(

@@ -133,12 +133,19 @@ def format_table(rows: list[dict[str, Any]]) -> str:
 
 #: Plants the plant benchmark times, in this order: the first is compared to the last.
 BENCH_PLANTS = ("mujoco", "kinematic")
-#: The plant benchmark's control period [s]: 1 kHz.
+#: The plant benchmark's control period [s] by default: 1 kHz (MuJoCo's physics step too).
 PLANT_BENCH_DT = 1e-3
+#: The longest control period it takes [s].
+MAX_BENCH_PERIOD = 0.02
 
 
-def time_plant_round(plant: str, ticks: int) -> tuple[np.ndarray, np.ndarray]:
-    """Time ``ticks`` polishing ticks of ``freeform`` at 1 kHz on ``plant``; one fresh run.
+def time_plant_round(
+    plant: str, ticks: int, control_period: float = PLANT_BENCH_DT
+) -> tuple[np.ndarray, np.ndarray]:
+    """Time ``ticks`` polishing ticks of ``freeform`` on ``plant``; one fresh run.
+
+    The stack ticks every ``control_period`` [s] (``sim.dt``); MuJoCo's physics steps at its
+    default 1 ms, ``control_period / 1 ms`` steps a tick.
 
     Returns:
         ``(tick_us, plant_us)``: per tick, the whole tick and the plant's ``step`` in it
@@ -146,7 +153,7 @@ def time_plant_round(plant: str, ticks: int) -> tuple[np.ndarray, np.ndarray]:
         the truth); the stack's share (sense, supervise, force, IK, realise) and the log are
         the difference.
     """
-    overrides = [f"plant.kind={plant!r}".replace("'", '"'), f"sim.dt={PLANT_BENCH_DT}"]
+    overrides = [f"plant.kind={plant!r}".replace("'", '"'), f"sim.dt={control_period!r}"]
     config = POLISH_SCHEMA.load(scenario_path(BENCHMARK_SCENARIO), overrides)
     loop = build(config)
     stamps = np.zeros(loop.ticks + 1)
@@ -183,9 +190,15 @@ def time_plant_round(plant: str, ticks: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def run_plant_benchmark(
-    ticks: int = DEFAULT_TICKS, rounds: int = DEFAULT_ROUNDS, plants: list[str] | None = None
+    ticks: int = DEFAULT_TICKS,
+    rounds: int = DEFAULT_ROUNDS,
+    plants: list[str] | None = None,
+    control_period: float = PLANT_BENCH_DT,
 ) -> list[dict[str, Any]]:
-    """Time 1 kHz polishing ticks on each plant, rounds interleaved; return one row per plant.
+    """Time polishing ticks on each plant, rounds interleaved; return one row per plant.
+
+    The stack ticks every ``control_period`` [s] (default 1 ms: 1 kHz; the FR5's ServoJ
+    period is 8 ms), MuJoCo's physics at 1 ms.
 
     Each row (of the quietest round, the one with the lowest median tick): ``plant``,
     ``tick_us`` (median whole tick), ``plant_us`` and ``stack_us`` (median plant step and
@@ -198,13 +211,21 @@ def run_plant_benchmark(
     from ..plants.registry import PLANTS
 
     ticks, rounds = count("ticks", ticks), count("rounds", rounds)
+    dt = float(control_period)
+    steps = dt / PLANT_BENCH_DT
+    if not PLANT_BENCH_DT <= dt <= MAX_BENCH_PERIOD or abs(steps - round(steps)) > 1e-9:
+        raise InvalidParameter(
+            "--control-period",
+            control_period,
+            f"a whole number of 1 ms physics steps, {PLANT_BENCH_DT:g} to {MAX_BENCH_PERIOD:g} [s]",
+        )
     names = plants or list(BENCH_PLANTS)
     for name in names:
         PLANTS.get(name)  # refuses an unknown plant by name
     samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {name: [] for name in names}
     for _ in range(rounds):
         for name in names:
-            samples[name].append(time_plant_round(name, ticks))
+            samples[name].append(time_plant_round(name, ticks, dt))
     rows = []
     for name in names:
         medians = [float(np.median(total)) for total, _ in samples[name]]
@@ -216,9 +237,10 @@ def run_plant_benchmark(
                 "plant_us": float(np.median(plant)),
                 "stack_us": float(np.median(total - plant)),
                 "mean_tick_us": float(np.mean(total)),
-                "realtime_factor": 1e6 * PLANT_BENCH_DT / float(np.median(total)),
-                "realtime_factor_wall": 1e6 * PLANT_BENCH_DT / float(np.mean(total)),
-                "round_realtime_factors": [1e6 * PLANT_BENCH_DT / m for m in medians],
+                "realtime_factor": 1e6 * dt / float(np.median(total)),
+                "realtime_factor_wall": 1e6 * dt / float(np.mean(total)),
+                "round_realtime_factors": [1e6 * dt / m for m in medians],
+                "control_period_s": dt,
                 "ticks": int(total.size),
                 "rounds": rounds,
             }
@@ -234,9 +256,10 @@ def run_plant_benchmark(
 def format_plant_table(rows: list[dict[str, Any]]) -> str:
     """Return the plant benchmark's rows as a plain-text table."""
     rounds = rows[0]["rounds"] if rows else 0
+    dt = rows[0]["control_period_s"] if rows else PLANT_BENCH_DT
     lines = [
-        f"1 kHz polishing tick ({BENCHMARK_SCENARIO}, sim.dt = 1 ms) per plant: quietest of "
-        f"{rounds} rounds",
+        f"polishing tick ({BENCHMARK_SCENARIO}, sim.dt = {1e3 * dt:g} ms, MuJoCo physics "
+        f"1 ms) per plant: quietest of {rounds} rounds",
         "plant       tick [us]  plant [us]  stack [us]  x real time  (wall)  kinematic's / this",
     ]
     for r in rows:
