@@ -181,9 +181,10 @@ POLISH_SCHEMA = Schema(
             "with the weight, take the tool's inertia off the readings: its mass times the "
             "acceleration of its centre of mass (the measured joints' second difference), "
             "delayed and low-passed like the reading (sensor.delay_ticks, sensor.cutoff_hz); "
-            "off by default: its estimate leads the reading of a sensor that averages over a "
-            "long control period, and the force limit's look-ahead reads the lead as a rising "
-            "force",
+            "off by default: at a long control period (8 ms) the estimate lags the reading's "
+            "own average, the compensated force leads the true one where the acceleration "
+            "changes fast (a stepped landing), and the force limit's look-ahead reads that "
+            "as a rising force",
             kind="bool",
         ),
         _s(

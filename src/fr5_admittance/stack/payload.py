@@ -21,11 +21,15 @@ gives ``m a`` from the measured joints' kinematics (the centre of mass's second 
 over the control period), delayed and low-passed as the sensor's reading is, for the stack to
 add back. Left out: the tool's rotational inertia (``I alpha + omega x I omega`` in the
 moments; the identification does not find ``I``), which the pressing force does not contain.
-Why it matters: an admittance controller whose virtual mass is not well above the tool's
-mass, fed a reading with the tool's inertia in it, closes a loop of gain near one at the
-control rate (the tool's ``m a`` is read as contact force, turned into motion, read again):
-measured on the MuJoCo arm, a 1.2 kg tool under a 1 kg virtual mass chattered at half the
-control rate until the force limit stopped the run.
+What it buys (MuJoCo plant, measured): on ``paper-sine`` with a stiff servo the force loop
+regulates the tool's ``m a`` (0.12 N along the 10 mm, 2 s sine) as if it were contact; taken
+off, the true steady band is 0.706 N instead of 0.849 N. Its limit: the second difference
+is the mean acceleration of the two periods before, while a sensor averaging over a long
+period reads that period's; at 8 ms, where the acceleration changes within a few periods
+(the landing of a stepped setpoint), the compensated force leads the true one, and the force
+limit's look-ahead reads the lead as a rising force (AC on ``fr5-experiment`` aborts at
+17 N with it, completes at a true 17.9 N peak without it). So the stack's setting for it
+(``payload.inertia``) is off by default.
 """
 
 from __future__ import annotations
