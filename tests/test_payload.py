@@ -138,6 +138,7 @@ def test_stored_payload_is_used_and_off_means_raw():
             "payload.compensation": "stored",
             "payload.mass": TOOL_MASS,
             "payload.com": TRUE_COM.tolist(),
+            "payload.inertia": True,  # the kinematic sensor reads the tool's m a too
             "sensor.noise_std": 0.0,
         },
     )
@@ -181,7 +182,7 @@ def test_weight_and_inertia_compensated_give_the_force_of_a_sensor_without_the_t
         "payload.com": TRUE_COM.tolist(),
     }
     bare = _force_trace()
-    compensated = _force_trace(**stored)
+    compensated = _force_trace(**stored, **{"payload.inertia": True})
     np.testing.assert_allclose(compensated, bare, rtol=0.0, atol=1e-6)
     weight_only = _force_trace(**stored, **{"payload.inertia": False})
     assert np.max(np.abs(weight_only - bare)) > 0.01  # [N] the tool's m a, regulated on

@@ -435,3 +435,17 @@ def test_close_releases_the_model():
 
 def test_truth_before_reset_is_none():
     assert MujocoPlant(plane(0.0)).truth == NO_TRUTH
+
+
+def test_flange_wrench_is_what_mujocos_force_and_torque_sensors_compute(air_plant):
+    """The plant writes the F/T sensors from cfrc_int itself; MuJoCo's own gives the same."""
+    m, d, ix = air_plant.model, air_plant.data, air_plant.index
+    air_plant.reset(FR5_HOME)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        air_plant.step(FR5_HOME + rng.uniform(-0.01, 0.01, 6))
+        d.qacc[:] = rng.normal(size=m.nv)  # any acceleration: the two must agree on it
+        mujoco.mj_rnePostConstraint(m, d)
+        mujoco.mj_sensorAcc(m, d)
+        own = d.sensordata[ix.force_adr : ix.force_adr + 6]
+        np.testing.assert_allclose(air_plant.flange_wrench(), own, rtol=0.0, atol=1e-9)

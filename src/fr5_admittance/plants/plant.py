@@ -33,11 +33,15 @@ class Observation(NamedTuple):
         t: time since the run started [s].
         q: measured joint positions (nq,) [rad].
         wrench: F/T reading (6,) in the sensor frame [N, N m] (see the module doc).
+        dq: measured joint velocities (nq,) [rad/s] at the end of the period, for a plant
+            that measures them (``None``: the stack differences the joints where it needs a
+            velocity).
     """
 
     t: float
     q: np.ndarray
     wrench: np.ndarray
+    dq: np.ndarray | None = None
 
 
 class Truth(NamedTuple):

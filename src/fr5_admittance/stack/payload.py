@@ -169,33 +169,49 @@ class ToolInertia:
         """At rest: no acceleration, the delay line and the filter empty."""
         self._c1: tuple[float, float, float] | None = None
         self._c2 = self._c1
+        self._v1: tuple[float, float, float] | None = None
         self._line = [(0.0,) * 6] * (self.delay_ticks + 1)
         self._head = 0
         self._filtered = (0.0,) * 6
 
-    def wrench(self, payload: Payload, placement) -> tuple[float, ...]:
-        """This tick's ``(m a, c x m a)`` [N, N m] in sensor axes; ``placement`` the sensor's.
+    def wrench(self, payload: Payload, placement, velocity=None) -> tuple[float, ...]:
+        """Return the tick's ``(m a, c x m a)`` [N, N m] in sensor axes at sensor ``placement``.
 
         ``placement`` is the sensor's pose in the world (``pinocchio.SE3``, at the measured
-        joints). Subtracted from the reading's inertia term ``-m a``: add it to the reading.
+        joints). ``velocity``: the sensor's twist ``(v, omega)`` (world axes, ``v`` of its
+        origin) at the end of the period, from measured joint velocities; then ``a`` is the
+        change of the centre of mass's velocity over the period, the period's mean
+        acceleration, what a sensor averaging over the period reads. Without it, ``a`` is
+        the centre of mass's second difference: the mean over the last two periods.
+        Subtracted from the reading's inertia term ``-m a``: add it to the reading.
         """
         (xx, xy, xz), (yx, yy, yz), (zx, zy, zz) = placement.rotation.tolist()
-        px, py, pz = placement.translation.tolist()
         cx, cy, cz = payload.com
-        c = (
-            px + xx * cx + xy * cy + xz * cz,
-            py + yx * cx + yy * cy + yz * cz,
-            pz + zx * cx + zy * cy + zz * cz,
+        # the centre of mass's lever from the sensor, world axes
+        lx, ly, lz = (
+            xx * cx + xy * cy + xz * cz,
+            yx * cx + yy * cy + yz * cz,
+            zx * cx + zy * cy + zz * cz,
         )
-        c1 = self._c1 or c
-        c2 = self._c2 or c1
-        self._c2, self._c1 = c1, c
-        s = payload.mass * self._inv_dt2
-        ax, ay, az = (
-            (c[0] - 2.0 * c1[0] + c2[0]) * s,
-            (c[1] - 2.0 * c1[1] + c2[1]) * s,
-            (c[2] - 2.0 * c1[2] + c2[2]) * s,
-        )
+        if velocity is not None:
+            (vx, vy, vz), (wx, wy, wz) = velocity
+            v = (vx + wy * lz - wz * ly, vy + wz * lx - wx * lz, vz + wx * ly - wy * lx)
+            v1 = self._v1 or v
+            self._v1 = v
+            s = payload.mass / self.dt
+            ax, ay, az = (v[0] - v1[0]) * s, (v[1] - v1[1]) * s, (v[2] - v1[2]) * s
+        else:
+            px, py, pz = placement.translation.tolist()
+            c = (px + lx, py + ly, pz + lz)
+            c1 = self._c1 or c
+            c2 = self._c2 or c1
+            self._c2, self._c1 = c1, c
+            s = payload.mass * self._inv_dt2
+            ax, ay, az = (
+                (c[0] - 2.0 * c1[0] + c2[0]) * s,
+                (c[1] - 2.0 * c1[1] + c2[1]) * s,
+                (c[2] - 2.0 * c1[2] + c2[2]) * s,
+            )
         # R^T (m a): in sensor axes, and its moment about the sensor
         fx = xx * ax + yx * ay + zx * az
         fy = xy * ax + yy * ay + zy * az

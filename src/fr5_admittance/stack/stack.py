@@ -250,10 +250,19 @@ class ControllerStack:
         sensor = data.oMf[self._sensor_id]
         tool = self.payload.wrench(sensor.rotation)
         if self.inertia is not None:  # the reading is contact + weight - m a
-            inertial = self.inertia.wrench(self.payload, sensor)
+            dq = observation.dq
+            twist = None if dq is None else self._sensor_twist(q, dq)
+            inertial = self.inertia.wrench(self.payload, sensor, twist)
             tool = tuple(w - i for w, i in zip(tool, inertial, strict=True))
         self._compensated = wrench - np.asarray(tool)
         return tip, tool[2] - wrench.item(2), wrench
+
+    def _sensor_twist(self, q: np.ndarray, dq: np.ndarray) -> tuple:
+        """The sensor's ``(v, omega)`` (world axes, ``v`` of its origin) at ``q``, ``dq``."""
+        model, data = self.robot.model, self._measured
+        pin.forwardKinematics(model, data, q, dq)
+        twist = pin.getFrameVelocity(model, data, self._sensor_id, pin.LOCAL_WORLD_ALIGNED)
+        return twist.linear.tolist(), twist.angular.tolist()
 
     def sensor_rotation(self, q: np.ndarray) -> np.ndarray:
         """The F/T sensor's orientation in the world at joints ``q`` (3, 3)."""

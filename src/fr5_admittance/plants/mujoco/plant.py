@@ -41,9 +41,9 @@ What is simulated (the model is built by :mod:`.model`):
   surface under the tip, so that the contact is ``k`` [N/m] stiff along the surface's normal,
   as the kinematic plant's spring contact is (``Truth.stiffness``: ``k``). With the spring
   held at ``k`` the two plants' contacts differ on a tilted surface (measured on
-  ``paper-sine``, 17 degrees of tilt: the true steady band 12 % narrower on MuJoCo). MuJoCo's ``solref`` is no stiffness in N/m; a sprung
-  workpiece was tried first and lost contact whenever the tool moved jerkily (8 ms periods)
-  or slid with friction.
+  ``paper-sine``, 17 degrees of tilt: the true steady band 12 % narrower on MuJoCo).
+  MuJoCo's ``solref`` is no stiffness in N/m; a sprung workpiece was tried first and lost
+  contact whenever the tool moved jerkily (8 ms periods) or slid with friction.
 - **Friction**: MuJoCo's contact is frictionless; the plant applies the kinematic contact's
   smoothed Coulomb law at the contact point each period (see :meth:`MujocoPlant.
   _apply_friction`).
@@ -52,7 +52,9 @@ What is simulated (the model is built by :mod:`.model`):
   the opposite, the wrench of everything else on the tool (contact + the tool's weight - its
   inertia) in the ``ft_sensor`` frame, moments about its origin: the stack's convention
   (pressing reads ``Fz < 0``); tool down in the air it reads ``Fz = +m_tool g``, as a real
-  sensor before payload compensation. That raw reading goes through a
+  sensor before payload compensation; in motion it has the tool's inertia ``-m a`` of the
+  motion integrated (see :meth:`MujocoPlant._physics_step`). The observation carries the
+  joint velocities at the period's end (``dq``). That raw reading goes through a
   :class:`~fr5_admittance.sim.sensor.ForceTorqueSensor` (delay, bias, noise, low-pass), the
   same pipeline as the kinematic plant's.
 - **Workpiece**: the world :class:`~fr5_admittance.world.Surface`: planes a static box over a
@@ -389,6 +391,10 @@ class MujocoPlant:
         self._sensordata = d.sensordata
         self._tip_pos = d.site_xpos[ix.tip_site]
         self._sensor_R = d.site_xmat[ix.sensor_site]
+        self._sensor_p = d.site_xpos[ix.sensor_site]
+        tool_body = int(m.site_bodyid[ix.sensor_site])
+        self._cfrc_int_tool = d.cfrc_int[tool_body]
+        self._tree_com = d.subtree_com[int(m.body_rootid[tool_body])]
         self._tip_R = d.site_xmat[ix.tip_site]
         self._xfrc_tip = d.xfrc_applied[ix.tip_body]
         # the tip body's external force: contacts + the applied friction (rnePostConstraint,
@@ -402,9 +408,11 @@ class MujocoPlant:
         self._tip_joint = ix.tip_joint
         self._tip_dof = int(m.jnt_dofadr[ix.tip_joint])
         self._gain, self._bias = m.actuator_gainprm, m.actuator_biasprm
-        self._arm = ix.arm_qpos
+        self._arm, self._arm_dof = ix.arm_qpos, ix.arm_dof
         if np.array_equal(ix.arm_qpos, np.arange(len(ARM_JOINTS))):
             self._arm = slice(0, len(ARM_JOINTS))  # a slice copies faster than an index array
+        if np.array_equal(ix.arm_dof, np.arange(len(ARM_JOINTS))):
+            self._arm_dof = slice(0, len(ARM_JOINTS))
         self._wrench_slice = slice(ix.force_adr, ix.force_adr + 3)
         self._torque_slice = slice(ix.torque_adr, ix.torque_adr + 3)
         if ix.torque_adr != ix.force_adr + 3:
@@ -447,7 +455,8 @@ class MujocoPlant:
         raw = self._raw_wrench()
         self.sensor.reset(raw)
         self.truth = self._truth(self._tip_force.tolist())
-        return Observation(0.0, q0.copy(), np.asarray(self.sensor.measure(raw, self._eye)))
+        reading = np.asarray(self.sensor.measure(raw, self._eye))
+        return Observation(0.0, q0.copy(), reading, np.zeros(len(ARM_JOINTS)))
 
     def step(self, q_cmd: np.ndarray) -> Observation:
         """Command joints ``q_cmd`` [rad] for one period; return the observation after it."""
@@ -496,7 +505,8 @@ class MujocoPlant:
         self.truth = self._truth(force)
         # MuJoCo's site sensors: what the flange exerts on the tool; ours: the opposite
         reading = self.sensor.measure((-f0, -f1, -f2, -t0, -t1, -t2), self._eye)
-        return Observation(t, self._qpos[self._arm].copy(), np.asarray(reading))
+        dq = self._qvel[self._arm_dof].copy()
+        return Observation(t, self._qpos[self._arm].copy(), np.asarray(reading), dq)
 
     def _physics_step(self) -> None:
         """One ``mj_step``, its F/T sensors re-evaluated with the accelerations it applied.
@@ -509,7 +519,9 @@ class MujocoPlant:
         against 38 N of ``m a`` at a 50 Hz wrist oscillation in the air). So the sensors are
         evaluated again at the step's start state with the acceleration the step applied,
         ``(v' - v) / h``: the reading then is the contact, the weight and the inertia of the
-        motion that happened.
+        motion that happened. The two sensors are written from ``cfrc_int`` as MuJoCo's
+        ``mj_sensorAcc`` does (a test holds them equal; the call itself costs most of a
+        physics step).
         """
         m, d = self.model, self.data
         before = self._qvel_before
@@ -519,7 +531,29 @@ class MujocoPlant:
         np.subtract(self._qvel, before, out=qacc)
         qacc *= self._inv_h
         mujoco.mj_rnePostConstraint(m, d)
-        mujoco.mj_sensorAcc(m, d)
+        self._ft[:] = self.flange_wrench()
+
+    def flange_wrench(self) -> tuple[float, ...]:
+        """The force and torque sensors' values from ``cfrc_int`` (MuJoCo's convention).
+
+        What the flange exerts on the tool, in the ``ft_sensor`` site's frame, the torque
+        about the site: ``cfrc_int`` of the site's body (world axes, about its tree's centre
+        of mass ``c``) carried to the site ``p`` (``t - (p - c) x f``) and rotated.
+        """
+        t0, t1, t2, f0, f1, f2 = self._cfrc_int_tool.tolist()
+        px, py, pz = self._sensor_p.tolist()
+        cx, cy, cz = self._tree_com.tolist()
+        rx, ry, rz = px - cx, py - cy, pz - cz
+        t0, t1, t2 = t0 - (ry * f2 - rz * f1), t1 - (rz * f0 - rx * f2), t2 - (rx * f1 - ry * f0)
+        xx, xy, xz, yx, yy, yz, zx, zy, zz = self._sensor_R.tolist()
+        return (
+            xx * f0 + yx * f1 + zx * f2,
+            xy * f0 + yy * f1 + zy * f2,
+            xz * f0 + yz * f1 + zz * f2,
+            xx * t0 + yx * t1 + zx * t2,
+            xy * t0 + yy * t1 + zy * t2,
+            xz * t0 + yz * t1 + zz * t2,
+        )
 
     def close(self) -> None:
         """Drop the MuJoCo model and data (the plant cannot be stepped after this)."""
