@@ -48,22 +48,34 @@ def test_faults_json_has_the_documented_keys(capsys):
     }
 
 
-#: Fault runs the MuJoCo plant does not pass today, with the measured cause.
-_INERTIA = (
-    "MuJoCo: the 1.2 kg tool's deceleration at the end of the approach reads 2.6 N on the "
-    "sensor (the kinematic plant's sensor has no tool inertia), above the 0.5 N touch "
-    "threshold: the soft landing is released 5 mm above the part, the tool meets it at "
-    "speed (AC: true peak 19.3 N vs 13.4 N kinematic) and the force limit's look-ahead aborts"
+#: Fault runs the MuJoCo plant does not pass today, with the measured cause (tool weight
+#: compensated, its inertia not: ``payload.inertia`` off, the default).
+_DELAY = (
+    "MuJoCo: the 1.2 kg tool's acceleration on the approach reads 1.0 N in the air (the "
+    "kinematic sensor there reads nothing: its tool is not accelerated so), above the 0.5 N "
+    "touch threshold: the approach's speed limit is lifted before the part, the tool meets it "
+    "fast and the 5 ticks (40 ms) of servo delay carry it on after the abort: measured peak "
+    "27.6 N (AC) against 17.0 N on the kinematic plant; with payload.inertia = true 19.7 N"
 )
 _HARD_SPOT = (
-    "MuJoCo: the force limit trips one 8 ms tick later than on the kinematic plant (AC: "
-    "2.072 s vs 2.064 s) and the measured peak reaches 22.2 N (AC) / 22.3 N (AAC), over the "
-    "matrix's 22 N (limit + 10 %); kinematic 19.9 N"
+    "MuJoCo: the force rises 5 N a tick into the 10x hard spot and the retract acts about "
+    "two 8 ms ticks after the abort (servo lag and the dynamic arm): measured peak 22.4 N "
+    "(AC), 22.5 N (AAC), 23.0 N (TD+AAC), over the matrix's 22 N (limit + 10 %); "
+    "kinematic 19.9 N"
+)
+_HIGHER = (
+    "MuJoCo: AAC's stepped landing on a part 5 mm higher overshoots about 1 N more than on "
+    "the kinematic plant (true 18.5 N against a 17.7 N peak) and the force limit's "
+    "look-ahead trips at 20.02 N predicted: aborted where the kinematic run completes"
 )
 MUJOCO_FAILS = {
-    ("surface_5mm_lower", "TD+AAC"): _INERTIA,
+    ("surface_5mm_higher", "AAC"): _HIGHER,
     ("hard_spot_10x", "AC"): _HARD_SPOT,
     ("hard_spot_10x", "AAC"): _HARD_SPOT,
+    ("hard_spot_10x", "TD+AAC"): _HARD_SPOT,
+    ("servo_delay_5_ticks", "AC"): _DELAY,
+    ("servo_delay_5_ticks", "AAC"): _DELAY,
+    ("servo_delay_5_ticks", "TD+AAC"): _DELAY,
 }
 #: The MuJoCo matrix here: every fault with TD+AAC, and the known failures' other controllers.
 MUJOCO_RUNS = [(f, "TD+AAC") for f in FAULTS] + [
