@@ -53,29 +53,10 @@ def test_readme_validate_table_is_current(rows):
     )
 
 
-#: Shipped runs the MuJoCo plant does not complete today, with the measured cause.
-MUJOCO_ABORTS = {
-    "freeform": (
-        "MuJoCo: at the end of the approach the joint command's speed steps up (the force "
-        "loop starts); the stiff servo (2 ms lag at 1 ms) accelerates the 1.2 kg tool at "
-        "~25 m/s^2 within the tick and the unfiltered F/T reading shows 31 N in the air; the "
-        "force limit's look-ahead (62.9 N within the reaction time) aborts. The kinematic "
-        "plant's sensor has no tool inertia."
-    ),
-}
-
-
 @pytest.mark.parametrize(
     ("scenario", "controller"),
     [
-        pytest.param(
-            s,
-            c,
-            id=f"{s}-{c}",
-            marks=pytest.mark.xfail(strict=True, reason=MUJOCO_ABORTS[s])
-            if s in MUJOCO_ABORTS
-            else (),
-        )
+        pytest.param(s, c, id=f"{s}-{c}")
         for s in scenario_names(arm=True)
         for c in TABLE_CONTROLLERS
     ],
