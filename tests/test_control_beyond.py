@@ -147,3 +147,29 @@ def test_one_tuning_holds_from_1e3_to_1e5(kind, k):
     assert not diverged(run, 3.0, DT)
     tail = run["force"][-100:]
     assert np.max(np.abs(tail - 10.0)) < 0.05
+
+
+@pytest.mark.parametrize("rate", [0.0, 0.02])
+@pytest.mark.parametrize("delay", [0, 2, 4])
+def test_spac_prediction_through_its_filter_is_exact_for_the_modelled_chain(delay, rate):
+    """With the model equal to the plant and the stiffness and the surface's rate right, the
+    filtered prediction is the force at the commanded correction, tick by tick (the filter
+    only acts on what the model does not explain: noise)."""
+    k = 8000.0
+    controller = _controller("SPAC", **{"servo.delay_ticks": delay, "sensor.delay_ticks": 1})
+    chain = controller.chain
+    plant = type(controller.model)(chain)  # the plant's chain: the model's
+    seen_surface = type(controller.model)(type(chain)(chain.dt, 0, 0.0, 1, chain.sensor_cutoff_hz))
+    surface, force = 0.0, 0.0
+    for tick in range(300):
+        controller.observe(
+            _estimate(controller.e, force, k, surface=surface, rate=rate, contact=tick > 0)
+        )
+        e_before = controller.e
+        controller.step(10.0, force)
+        if tick > 2:
+            assert controller.predicted == pytest.approx(k * (surface - e_before), abs=1e-9)
+        surface += chain.dt * rate
+        plant.step(controller.e)
+        seen_surface.step(surface)
+        force = k * (seen_surface.seen - plant.seen)

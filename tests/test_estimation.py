@@ -9,7 +9,12 @@ import pytest
 
 from fr5_admittance.control.td import TrackingDifferentiator
 from fr5_admittance.errors import ConfigError
-from fr5_admittance.estimation import ContactRLS, NormalEstimator
+from fr5_admittance.estimation import (
+    ContactEstimator,
+    ContactRLS,
+    NormalEstimator,
+    SlopeTracker,
+)
 from fr5_admittance.runs import load_scenario
 from fr5_admittance.sim.scenario import build
 
@@ -123,6 +128,103 @@ def test_out_of_contact_the_normal_is_the_planned_one():
     assert not normal.in_contact
 
 
+def test_the_stiffness_is_held_once_the_press_has_settled():
+    """Learnt while the force moves, held within about a memory of its settling."""
+    rls = ContactRLS(1e-3)
+    excited = []
+    for i in range(2000):  # 0 to 50 N in 0.5 s, then held
+        force = min(100.0 * i * 1e-3, 50.0)
+        rls.update(-force / 6000.0, max(force, 0.6))
+        excited.append(rls.excited)
+    assert any(excited[100:500])
+    assert not any(excited[1200:])  # 0.7 s after the ramp's end (its spread: 1.3 s later)
+
+
+def test_a_given_friction_is_held_not_learnt():
+    normal = NormalEstimator(1e-3, friction=0.0)
+    force = (-0.2 * 10.0, 0.0, 10.0)  # a reading tilted along the sliding, steady
+    for _ in range(2000):
+        normal.update(force, (0.03, 0.0, 0.0), (0.0, 0.0, 1.0), steady=True)
+    assert normal.friction == 0.0 and normal.confidence == 1.0
+    assert normal.reading == pytest.approx(tuple(c / math.hypot(2.0, 10.0) for c in force))
+
+
+def _tracked(tracker, slope_of_t, seconds, slide):
+    """Feed ``tracker`` the normals of a slope ``(s_y(t), ds_y/dt(t))``; return the last rows."""
+    rows = []
+    for i in range(int(seconds / tracker.dt)):
+        s, rate = slope_of_t(i * tracker.dt)
+        n = (0.0, -s, 1.0)
+        size = math.sqrt(1.0 + s * s)
+        tracker.update(tuple(c / size for c in n), (0.0, 0.0, 1.0), slide)
+        rows.append((tracker.slope[1], tracker.rate[1], s, rate))
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_the_slope_is_tracked_without_lag_on_a_steady_turn(order):
+    """A slope turning at a steady rate (or with a steady second derivative) has no lag."""
+    tracker = SlopeTracker(1e-3, 0.2, 0.002, 0.17)
+    if order == 1:
+        rows = _tracked(tracker, lambda t: (0.1 * t, 0.1), 1.0, 1e-4)
+    else:
+        rows = _tracked(tracker, lambda t: (0.05 * t * t, 0.1 * t), 1.0, 1e-4)
+    slope, rate, truth, truth_rate = rows[-1]
+    assert slope == pytest.approx(truth, abs=1e-6)
+    assert rate == pytest.approx(truth_rate, abs=1e-4)
+
+
+def test_the_slope_of_a_tool_at_rest_is_averaged_over_the_memory():
+    rng = np.random.default_rng(3)
+    tracker = SlopeTracker(1e-3, 0.2, 0.002, 0.17)
+    rows = _tracked(tracker, lambda t: (0.01 * rng.standard_normal(), 0.0), 2.0, 0.0)
+    assert np.std(rows[1000:, 0]) < 0.3 * 0.01  # a reading's noise, much reduced
+    tracker.reset()
+    assert not tracker.tracking and tracker.slope == (0.0, 0.0, 0.0)
+
+
+def test_the_estimate_on_a_curved_part_under_a_deep_spring_is_the_truth():
+    """The paper's sine under an 8 mm deflection: the tangent plane at the foot turns.
+
+    Exact readings (no noise, no friction) of a tool sliding at 0.1 m/s over a 10 mm, 0.2 m
+    wave while pressing 50 N into a 6000 N/m spring: the plane's turn about the foot is up to
+    2 mm/s along the planned normal; without it the stiffness comes out 8 % off and the
+    surface 0.8 mm (measured), with it 0.1 % and 0.02 mm (the wave's curvature between the
+    plane and the surface).
+    """
+    dt, k, amp, wave, feed = 1e-4, 6000.0, 0.01, 0.2, 0.1
+    estimator = ContactEstimator(
+        dt, ContactRLS(dt, stiffness_initial=k), NormalEstimator(dt, friction=0.0)
+    )
+    estimator.reset((0.0, 0.0, 1.0))
+    td = TrackingDifferentiator(500.0, dt)
+    td.reset(0.0, 0.0)
+    w = 2.0 * math.pi / wave
+    previous, rows = None, []
+    for i in range(int(1.5 / dt)):
+        t = i * dt
+        pressing = td.step(50.0)
+        foot_y = feed * t
+        slope = amp * w * math.cos(w * foot_y)
+        n = np.array((0.0, -slope, 1.0)) / math.hypot(1.0, slope)
+        tip = np.array((0.0, foot_y, amp * math.sin(w * foot_y))) - (pressing / k) * n
+        velocity = (0.0, 0.0, 0.0) if previous is None else tuple((tip - previous) / dt)
+        previous = tip
+        estimate = estimator.update(
+            t,
+            float(tip[2]),
+            pressing * float(n[2]),
+            tuple(pressing * n),
+            velocity,
+            (0.0, 0.0, 1.0),
+            (0.0, 0.0, 1.0),
+        )
+        rows.append((t, estimate.stiffness, estimate.surface, amp * math.sin(w * tip[1])))
+    late = np.array(rows)[int(0.5 / dt) :]
+    assert np.max(np.abs(late[:, 1] / k - 1.0)) < 0.005
+    assert np.max(np.abs(late[:, 2] - late[:, 3])) < 5e-5
+
+
 def _truth_surface(surface, point, normal) -> float:
     """Where the planned normal line through the planned point meets the real surface [m]."""
     s = 0.0
@@ -159,27 +261,16 @@ def _errors(scenario: str, start: float, stop: float):
     return float(np.max(k_error)), float(np.max(x_error))
 
 
-#: Not met on the arm's sine (measured with benchmarks/beyond_done_means.py): the stiffness
-#: off by up to 14 % and the surface by 1.3 mm from 0.5 s to 1.0 s after contact (27 % and
-#: 3.3 mm to the run's end), likely because the real part tilts by up to 17 degrees under the
-#: vertical tool while the estimator models the contact along the planned normal only.
-SINE_NOT_MET = pytest.param(
-    "paper-sine",
-    marks=pytest.mark.xfail(strict=True, reason="estimation target not met on the arm's sine"),
-)
-
-
 @pytest.mark.slow
 @pytest.mark.long  # minutes of CPU: `make test-long`
 @pytest.mark.xdist_group("estimating_runs")  # shares _estimating_run's runs
-@pytest.mark.parametrize("scenario", ["paper-plane", "paper-slope", SINE_NOT_MET])
+@pytest.mark.parametrize("scenario", ["paper-plane", "paper-slope", "paper-sine"])
 def test_arm_estimate_converges_within_half_a_second_of_contact(scenario):
     """Stiffness within 10 % and the surface within 0.2 mm from 0.5 s after the first touch.
 
-    Checked over the following 0.5 s, while the force still varies enough to tell the
-    stiffness; later the paper's stiffness keeps changing (6000 +- 200 N/m over 8 s) under a
-    force held still, which no estimator can tell from the surface moving (the test below
-    says how far that goes).
+    Checked over the following 0.5 s; later the paper's stiffness keeps changing (6000 +- 200
+    N/m over 8 s) under a force held still, which no estimator can tell from the surface
+    moving (the test below says how far that goes).
     """
     k_error, x_error = _errors(scenario, SETTLE, SETTLE + WINDOW)
     assert k_error <= STIFFNESS_TOLERANCE
@@ -189,7 +280,7 @@ def test_arm_estimate_converges_within_half_a_second_of_contact(scenario):
 @pytest.mark.slow
 @pytest.mark.long  # minutes of CPU: `make test-long`
 @pytest.mark.xdist_group("estimating_runs")  # shares _estimating_run's runs
-@pytest.mark.parametrize("scenario", ["paper-plane", "paper-slope", SINE_NOT_MET])
+@pytest.mark.parametrize("scenario", ["paper-plane", "paper-slope", "paper-sine"])
 def test_arm_estimate_over_the_whole_run_stays_near(scenario):
     """To the run's end: the stiffness within 10 %, the surface within 0.6 mm."""
     k_error, x_error = _errors(scenario, SETTLE, 1e9)
@@ -217,3 +308,25 @@ def test_a_controller_that_does_not_read_the_estimate_runs_without_it_and_the_sa
 def test_estimation_off_is_refused_for_a_controller_that_reads_it():
     with pytest.raises(ConfigError, match="estimation.enabled = 'off'.*'IAC'"):
         build(load_scenario("fr5-experiment", "IAC", {**SHORT, "estimation.enabled": "off"}))
+
+
+def _ticks_to_learn(rls: ContactRLS, k: float = 1e5) -> int | None:
+    """Ticks of a smooth 0.1 mm press (40 ticks) until the stiffness is within 10 % of ``k``."""
+    for tick in range(60):
+        x = -1e-4 * (1.0 - math.cos(math.pi * min(tick, 40) / 40)) / 2.0
+        rls.update(x, k * -x + 0.6)
+        if abs(rls.stiffness / k - 1.0) < 0.1:
+            return tick
+    return None
+
+
+def test_a_first_contact_on_a_part_much_stiffer_than_its_rating_is_learnt_while_pressing():
+    """A 6000 N/m rating on a 1e5 N/m part: learnt before the press ends (tick 40); with the
+    uncertainty of a stiffness already learnt it would take past the press's end."""
+    first = ContactRLS(0.008, stiffness_initial=6000.0)
+    ticks = _ticks_to_learn(first)
+    assert ticks is not None and ticks < 30
+    assert not first.learnt  # still pressing: the first transient is not over
+    taught = ContactRLS(0.008, stiffness_initial=6000.0)
+    taught.learnt = True
+    assert (_ticks_to_learn(taught) or 60) > 40

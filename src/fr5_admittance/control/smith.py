@@ -11,21 +11,35 @@ commands, and the admittance acts on the force PREDICTED for the correction comm
 
 ``k`` the estimated axial stiffness. With the model and the stiffness right, ``F_hat`` answers
 a correction at once, as if there were no delay; a wrong stiffness leaves only the difference
-in the delayed loop. The admittance is scheduled on ``k`` and has surface-motion feed-forward:
+in the delayed loop.
+
+Once a contact has taught the stiffness, the part of the reading the model does not explain
+is low-passed before the prediction: ``u = F - k (s_r - m)``, ``s_r`` the surface's estimated
+motion (``x_e'`` integrated) as the reading sees it, and ``F_hat = LP(u) + k (s - e_prev)``,
+with the time constant of the loop's own closed-loop poles (``dt / (2 g)``, see below). The
+motion the model explains (the corrections commanded, a surface moving as estimated) passes
+unfiltered, so the prediction stays as exact as before; the sensor noise above what the loop
+can follow anyway is cut (on a soft contact that noise is most of the steady error). Only a
+wrong stiffness estimate (which the check below includes) or a wrong surface rate sees the
+filter's lag; the first touch-down's transient (a first guess may be several times off) is
+met unfiltered. The admittance is scheduled on ``k`` and has surface-motion feed-forward:
 
     m_s (e'' - x_e'') + b_s (e' - x_e') = F_hat - F_d,
     b_s = k dt / g,   m_s = k dt^2 / (4 z^2 g^2)
 
-so the loop's gain per tick ``g`` and damping ratio ``z`` are the same at any stiffness. Out of
-contact there is nothing to predict: the admittance acts on the reading.
+so the loop's gain per tick ``g`` and damping ratio ``z`` are the same at any stiffness
+(critically damped, ``z = 1``, the admittance and the spring have a double pole at
+``-2 g / dt``). Out of contact there is nothing to predict: the admittance acts on the
+reading.
 
-Stability (:func:`spac_stability`): the exact sampled loop, controller, model and plant,
-with the model equal to the plant and the stiffness estimate anywhere within
-:data:`ESTIMATE_RATIO` of the true one.
+Stability (:func:`spac_stability`): the exact sampled loop, controller (its predictor's
+filter included), model and plant, with the model equal to the plant and the stiffness
+estimate anywhere within :data:`ESTIMATE_RATIO` of the true one.
 """
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -47,6 +61,7 @@ __all__ = [
     "ESTIMATE_RATIO",
     "SPAC_SETTINGS",
     "SmithPredictedAdmittance",
+    "predictor_filter_gain",
     "spac_loop_radius",
     "spac_stability",
 ]
@@ -59,6 +74,11 @@ DEFAULT_DAMPING_RATIO = 1.0
 #: The check holds the stiffness estimate within this factor of the true one [-].
 ESTIMATE_RATIO = 1.5
 _RATIO_SAMPLES = 9
+
+
+def predictor_filter_gain(loop_gain: float) -> float:
+    """The predictor's low-pass gain per tick: time constant ``dt / (2 g)`` [-]."""
+    return 1.0 - math.exp(-2.0 * loop_gain)
 
 
 def _gains(k: float, dt: float, g: float, zeta: float) -> tuple[float, float]:
@@ -102,6 +122,11 @@ class SmithPredictedAdmittance:
             "stiffness_initial", stiffness_initial, 0.0, 1e12, "N/m", low_open=True
         )
         self.model = ServoSensorModel(chain)
+        # the surface's estimated motion as the reading sees it: the sensor's part of the chain
+        self.surface_model = ServoSensorModel(
+            DelayChain(chain.dt, 0, 0.0, chain.sensor_delay, chain.sensor_cutoff_hz)
+        )
+        self.filter_gain = predictor_filter_gain(self.loop_gain)
         self.reset()
 
     def reset(self) -> None:
@@ -112,12 +137,16 @@ class SmithPredictedAdmittance:
         self.predicted = 0.0
         self.stiffness = self.stiffness_initial
         self.model.reset(0.0)
-        self._in_contact = False
+        self._unexplained = 0.0
+        self._surface = 0.0
+        self.surface_model.reset(0.0)
+        self._in_contact = self._filtering = False
         self._rate = self._accel = 0.0
 
     def observe(self, estimate: ContactEstimate) -> None:
         """Take the axial stiffness and the surface's motion from the estimate."""
         self._in_contact = estimate.in_contact
+        self._filtering = estimate.stiffness_learnt
         if estimate.axial_stiffness > 0.0:
             self.stiffness = soften(self.stiffness, estimate.axial_stiffness)
         if estimate.in_contact:
@@ -128,9 +157,22 @@ class SmithPredictedAdmittance:
     def step(self, f_desired: float, f_measured: float) -> float:
         """Advance one tick; return the correction ``e`` [m] along the outward normal."""
         k, e = self.stiffness, self.e
+        seen = self.model.seen
         predicted = f_measured
-        if self._in_contact:
-            predicted = f_measured - k * (e - self.model.seen)
+        if self._in_contact and self._filtering:
+            # what the model does not explain (the commanded motion, the surface's estimated
+            # motion, as the reading sees them), low-passed; the rest passes unfiltered
+            self._surface += self.dt * self._rate
+            self.surface_model.step(self._surface)
+            unexplained = f_measured - k * (self.surface_model.seen - seen)
+            self._unexplained += self.filter_gain * (unexplained - self._unexplained)
+            predicted = self._unexplained + k * (self._surface - e)
+        else:  # the filter starts from the reading of its first tick
+            self._surface = 0.0
+            self.surface_model.reset(0.0)
+            self._unexplained = f_measured + k * seen
+            if self._in_contact:
+                predicted = f_measured - k * (e - seen)
         b, m = _gains(k, self.dt, self.loop_gain, self.damping_ratio)
         e_dd = self._accel + (predicted - f_desired - b * (self.e_dot - self._rate)) / m
         self.e_dot += self.dt * e_dd
@@ -172,15 +214,19 @@ def spac_loop_radius(
     b, m = _gains(1.0, dt, loop_gain, damping_ratio)  # estimated stiffness 1, true ratio
     dv, ds = chain.servo_delay, chain.sensor_delay
     a, alpha = chain.servo_gain, chain.sensor_gain
-    states = 2 + dv + 1 + ds + 1  # e, e_dot, the model's chain
+    gain = predictor_filter_gain(loop_gain)
+    states = 2 + dv + 1 + ds + 1 + 2  # e, e_dot, the model's chain, the predictor's filter
 
     def step(c: np.ndarray, y: float) -> tuple[np.ndarray, float]:
         e, rate = c[0], c[1]
         servo = c[2 : 2 + dv]
         x = c[2 + dv]
         sensor = c[3 + dv : 3 + dv + ds]
-        seen = c[-1]
-        predicted = y - (e - seen)
+        seen = c[3 + dv + ds]
+        y_filtered, seen_filtered = c[-2], c[-1]
+        y_filtered = y_filtered + gain * (y - y_filtered)
+        seen_filtered = seen_filtered + gain * (seen - seen_filtered)
+        predicted = y_filtered - (e - seen_filtered)
         rate = rate + dt * (predicted - b * rate) / m
         e = e + dt * rate
         # the model: the servo on the command, then the sensor on the model's position
@@ -194,7 +240,7 @@ def spac_loop_radius(
         parts.append([x])
         if ds:
             parts.append(np.concatenate(([x], sensor[:-1])))
-        parts.append([seen])
+        parts.append([seen, y_filtered, seen_filtered])
         return np.concatenate(parts), e
 
     return loop_radius(step, states, chain, ratio)

@@ -14,6 +14,7 @@ from .estimator import (
 )
 from .normal import NormalEstimator
 from .rls import ContactRLS
+from .slope import SlopeTracker
 
 __all__ = [
     "ESTIMATION_SETTINGS",
@@ -22,5 +23,6 @@ __all__ = [
     "ContactEstimator",
     "ContactRLS",
     "NormalEstimator",
+    "SlopeTracker",
     "estimator_from",
 ]

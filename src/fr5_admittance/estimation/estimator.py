@@ -11,6 +11,22 @@ instant), and the surface position found is carried forward to the present along
 The model's geometric factor (the cosines of the angles between the normal estimate, the
 planned normal and the tool axis) lets the stiffness be the spring's own, along the normal,
 on a part that is not met square.
+
+The surface's rate along the planned normal is known from the F/T reading (see
+:class:`~.rls.ContactRLS`), as the rate of the model's surface: the tangent plane of the real
+surface at the foot of the tip (the point the contact pushes from, along its normal ``n``),
+read along the planned normal ``p`` through the tip. With its slope ``s = p - n / (n . p)``
+(tracked on each reading with its rate ``s'``, no lag on a steady turn: see
+:class:`~.slope.SlopeTracker`) and the tip's velocity ``v_t`` tangent to the plan, that
+plane's height at the tip moves at
+
+    x_e' = s . v_t + d (n . p) s' . s
+
+exactly: the plane rises under the sliding tool by its slope, and it turns about the foot,
+which lies ``d (n . p) s`` beside the tip (``d`` the spring's deflection along ``n``). On the
+paper's sine with its 8 mm deflection the second term reaches 2 mm/s; left out, it is
+explained by a wrong stiffness. The geometric factor uses the normal of the tracked slope
+too (the low-passed normal lags a turning part: a degree on the paper's sine).
 """
 
 from __future__ import annotations
@@ -39,6 +55,7 @@ from .rls import (
     UNKNOWN_RATE_UNCERTAINTY,
     ContactRLS,
 )
+from .slope import SlopeTracker
 
 __all__ = [
     "ESTIMATION_SETTINGS",
@@ -62,6 +79,10 @@ TRUSTED_NORMAL = 0.9
 #: Smallest cosine of the model's geometric factor: beyond ~80 degrees the contact is not one
 #: the force loop can hold, and the factor is not divided by.
 MIN_COSINE = 0.17
+#: Length of surface the slope is tracked over while the tool slides [m]: the normal's
+#: low-pass time constant at the paper's 0.1 m/s feed, fine next to the parts polished (a
+#: 0.2 m wave, a 0.3 m cylinder).
+DEFAULT_SLOPE_LENGTH = 0.002
 
 
 class ContactEstimate(NamedTuple):
@@ -87,6 +108,8 @@ class ContactEstimate(NamedTuple):
         arc: the tick's position along the strip of passes [m] (NaN off the passes).
         pass_index: the polishing pass (0, 1, ...), -1 off the passes.
         pass_direction: +1 along the first pass's direction, -1 against it, 0 off the passes.
+        stiffness_learnt: a contact has taught the stiffness (before, it is the first guess
+            or being learnt from the first touch-down's transient).
     """
 
     t: float
@@ -103,6 +126,7 @@ class ContactEstimate(NamedTuple):
     arc: float
     pass_index: int
     pass_direction: int
+    stiffness_learnt: bool = True
 
 
 #: Where on the path a tick is when it is on no pass: ``(arc, pass_index, pass_direction)``.
@@ -118,6 +142,7 @@ class ContactEstimator:
         normal: the normal estimator.
         sensor_delay_ticks: the F/T reading's transport delay [ticks].
         sensor_cutoff_hz: its low-pass cut-off [Hz]; 0 for none.
+        slope_length: length of surface the slope is tracked over while sliding [m].
     """
 
     def __init__(
@@ -127,6 +152,7 @@ class ContactEstimator:
         normal: NormalEstimator,
         sensor_delay_ticks: int = 0,
         sensor_cutoff_hz: float = 0.0,
+        slope_length: float = DEFAULT_SLOPE_LENGTH,
     ) -> None:
         self.dt = positive("dt", dt, "s")
         self.rls, self.normal_estimator = rls, normal
@@ -140,12 +166,15 @@ class ContactEstimator:
         self._accel_gain = 1.0 - rls.forgetting  # the rate's derivative over the memory
         # the force's rate, filtered like the normal
         self._rate_gain = 1.0 - math.exp(-self.dt / normal.time_constant)
+        #: the real surface's slope under the tool, tracked on the normal's readings
+        self.slope = SlopeTracker(self.dt, rls.memory, slope_length, MIN_COSINE)
         self.reset((0.0, 0.0, 1.0))
 
     def reset(self, normal: tuple[float, float, float], position: float = 0.0) -> None:
         """Start a run: nothing known, the normal at ``normal``, the tool at ``position`` [m]."""
         self.rls.reset()
         self.normal_estimator.reset(normal)
+        self.slope.reset()
         self._line = [(position, 0.0, 0.0, 0.0)] * (self.delay_ticks + 1)
         self._head = 0
         self._aligned = (position, 0.0, 0.0, 0.0)
@@ -227,16 +256,36 @@ class ContactEstimator:
             nx, ny, nz = self.normal_estimator.normal
         px, py, pz = n_planned
         ax, ay, az = tool_axis
-        c = self._c = max(nx * px + ny * py + nz * pz, MIN_COSINE) * max(
-            nx * ax + ny * ay + nz * az, MIN_COSINE
-        )
-        # the real surface's rise along the planned normal as the tool slides over it: its
-        # slope (the normal estimate against the planned one) times the tangential velocity
-        along = v0 * px + v1 * py + v2 * pz
-        tx, ty, tz = v0 - along * px, v1 - along * py, v2 - along * pz
-        rise = -(nx * tx + ny * ty + nz * tz) / max(nx * px + ny * py + nz * pz, MIN_COSINE)
         normal = self.normal_estimator
         trusted = normal.in_contact and normal.confidence >= TRUSTED_NORMAL
+        # the real surface's slope under the tool now and its rate (tracked on each
+        # reading, not the low-passed normal: no lag), and the normal of that slope for the
+        # model's geometric factor
+        slope = self.slope
+        along = v0 * px + v1 * py + v2 * pz
+        tx, ty, tz = v0 - along * px, v1 - along * py, v2 - along * pz
+        if normal.in_contact:
+            if valid:
+                slide = math.sqrt(tx * tx + ty * ty + tz * tz) * self.dt
+                s0, s1, s2 = slope.update(normal.reading, n_planned, slide)
+            else:
+                s0, s1, s2 = slope.slope
+            r0, r1, r2 = slope.rate
+        else:
+            slope.reset()
+            s0, s1, s2 = slope.slope_of((nx, ny, nz), n_planned)
+            r0 = r1 = r2 = 0.0
+        m0, m1, m2 = px - s0, py - s1, pz - s2
+        size = math.sqrt(m0 * m0 + m1 * m1 + m2 * m2)
+        m0, m1, m2 = m0 / size, m1 / size, m2 / size
+        cos_p = max(m0 * px + m1 * py + m2 * pz, MIN_COSINE)
+        cos_a = max(m0 * ax + m1 * ay + m2 * az, MIN_COSINE)
+        c = self._c = cos_p * cos_a
+        # the rate of the tangent plane at the foot, read along the planned normal through
+        # the tip: its rise under the sliding tool, and its turn about the foot, which lies
+        # d (n . p) s beside the tip (d the spring's deflection along the normal)
+        deflection = max(force, 0.0) / (rls.stiffness * cos_a) if rls.in_contact else 0.0
+        rise = s0 * tx + s1 * ty + s2 * tz + deflection * cos_p * (r0 * s0 + r1 * s1 + r2 * s2)
         in_contact = rls.update(
             x_a,
             force,
@@ -263,6 +312,7 @@ class ContactEstimator:
             (nx, ny, nz),
             self.normal_estimator.friction,
             *where,
+            rls.learnt,
         )
         return self.estimate
 
@@ -318,7 +368,7 @@ ESTIMATION_SETTINGS = (
         "estimation.excitation_force",
         DEFAULT_EXCITATION_FORCE,
         "N",
-        "force standard deviation over the memory needed to update the stiffness",
+        "how far the force must stand off its mean over the memory for the stiffness to be updated",
         non_negative_check,
     ),
     _s(
@@ -349,6 +399,14 @@ ESTIMATION_SETTINGS = (
         "friction coefficient of pad and part if known (trusted from the start); -1 = unknown, "
         "learnt while sliding steadily",
         range_check(-1.0, 2.0),
+    ),
+    _s(
+        "estimation.slope_length",
+        DEFAULT_SLOPE_LENGTH,
+        "m",
+        "length of surface the slope under the tool is tracked over while sliding (the "
+        "estimation memory while at rest)",
+        positive_check,
     ),
     _s(
         "estimation.slip_speed",
@@ -382,5 +440,10 @@ def estimator_from(settings: Mapping[str, Any], dt: float) -> ContactEstimator:
         settings["estimation.friction"] if settings["estimation.friction"] >= 0.0 else math.nan,
     )
     return ContactEstimator(
-        dt, rls, normal, settings["sensor.delay_ticks"], settings["sensor.cutoff_hz"]
+        dt,
+        rls,
+        normal,
+        settings["sensor.delay_ticks"],
+        settings["sensor.cutoff_hz"],
+        settings["estimation.slope_length"],
     )

@@ -17,11 +17,12 @@ the same way), so the two are told apart over time:
 Below ``slip_speed`` there is no sliding, and no friction to remove or learn. Out of contact
 the normal falls back to the one given (the planned surface's).
 
-The friction may be given (a known pad on a known part, or a frictionless simulation) or
-unknown (NaN: taken as 0 until learnt). :attr:`NormalEstimator.confidence` says how far the
-normal can be trusted along the sliding direction: 1 with a given friction or while not
-sliding, otherwise growing from 0 as the friction is learnt (``1 - exp(-T / tau_mu)`` after a
-steady sliding time ``T``).
+The friction may be given (a known pad on a known part, or a frictionless simulation: held
+as given) or unknown (NaN: taken as 0 until learnt). :attr:`NormalEstimator.confidence` says
+how far the normal can be trusted along the sliding direction: 1 with a given friction or
+while not sliding, otherwise growing from 0 as the friction is learnt
+(``1 - exp(-T / tau_mu)`` after a steady sliding time ``T``). :attr:`NormalEstimator.reading`
+is each reading's normal before the low-pass (friction removed).
 """
 
 from __future__ import annotations
@@ -62,6 +63,7 @@ class NormalEstimator:
 
     Attributes:
         normal: the estimate, a unit vector as three floats (world axes).
+        reading: the last reading's normal, friction removed, before the low-pass.
         friction: the friction coefficient used (given, or learnt) [-].
         confidence: the trust in the normal along the sliding direction [-], in [0, 1].
         in_contact: the last reading was a contact.
@@ -92,11 +94,12 @@ class NormalEstimator:
 
     def reset(self, normal: tuple[float, float, float]) -> None:
         """Start from ``normal`` (a unit vector), out of contact, the friction as given."""
-        self.normal = tuple(normal)
+        self.normal = self.reading = tuple(normal)
         known = not math.isnan(self.friction_given)
         self.friction = self.friction_given if known else 0.0
         self._friction = self.friction  # the filter's own, signed value
         self._learnt = 1.0 if known else 0.0  # how far the friction is known [0, 1]
+        self._learning = not known  # a given friction is held, an unknown one learnt
         self.confidence = 1.0
         self.in_contact = False
 
@@ -120,6 +123,7 @@ class NormalEstimator:
         size2 = fx * fx + fy * fy + fz * fz
         if size2 < self.contact_force * self.contact_force:
             self.normal, self.in_contact = tuple(n_planned), False
+            self.reading = self.normal
             self.confidence = 1.0
             return self.normal
         nx, ny, nz = self.normal if self.in_contact else n_planned
@@ -131,7 +135,8 @@ class NormalEstimator:
         sliding = math.sqrt(tx * tx + ty * ty + tz * tz) > self.slip_speed
         gx, gy, gz = fx, fy, fz
         if sliding:
-            if steady:  # sliding along the surface: the force along v is friction alone
+            if steady and self._learning:  # sliding along the surface: the force along v is
+                # friction alone
                 speed = math.sqrt(vx * vx + vy * vy + vz * vz)
                 along = (fx * vx + fy * vy + fz * vz) / speed
                 ox, oy, oz = (
@@ -156,8 +161,10 @@ class NormalEstimator:
                 gx, gy, gz = fx + drag * ux, fy + drag * uy, fz + drag * uz
         self.confidence = self._learnt if sliding else 1.0
         size = math.sqrt(gx * gx + gy * gy + gz * gz)
+        gx, gy, gz = gx / size, gy / size, gz / size
+        self.reading = (gx, gy, gz)
         a = self._alpha
-        mx, my, mz = nx + a * (gx / size - nx), ny + a * (gy / size - ny), nz + a * (gz / size - nz)
+        mx, my, mz = nx + a * (gx - nx), ny + a * (gy - ny), nz + a * (gz - nz)
         norm = math.sqrt(mx * mx + my * my + mz * mz)
         self.normal = (mx / norm, my / norm, mz / norm)
         self.in_contact = True

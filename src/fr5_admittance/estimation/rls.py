@@ -18,14 +18,19 @@ Each tick, in order:
 1. time update: the surface moves, ``g += q dt``; the reference moves to the new position
    ``x``, ``g -= k (x - x_ref)``; the covariance follows the same linear map;
 2. forgetting, ``P /= lambda`` with ``lambda = exp(-dt / memory)`` (a memory in seconds, so
-   the estimator behaves alike at 0.1 ms and at 8 ms): in full while the force varies enough
-   (its standard deviation over the memory) to tell
-   the stiffness from the surface's position (the excitation guard), otherwise only in the
-   surface's part (``g``, ``q``), so a steady contact does not wind the stiffness's
-   covariance up and a noisy reading cannot pull the stiffness anywhere;
+   the estimator behaves alike at 0.1 ms and at 8 ms): in full while the force is moving
+   (it stands at least the excitation force off its mean over the memory: a touch-down, a
+   hard spot), which tells the stiffness from the surface's position (the excitation
+   guard), otherwise only in the surface's part (``g``, ``q``), so a steady contact does not
+   wind the stiffness's covariance up and a noisy reading cannot pull the stiffness anywhere.
+   The guard looks at the force now, not at its spread over the memory: a spread still holds
+   a transient several memories after it ended, and a stiffness forgotten in full all that
+   while drifts with whatever the model gets wrong of a force held steady (a drifting
+   stiffness, the small errors of the surface's modelled motion);
 3. the measurement ``F = c g`` (a Kalman / RLS update with the force noise variance);
 4. guards: the stiffness is clamped to a physical range; its covariance is bounded by a
-   fraction of its value (so one noisy tick cannot move it by more than about that), the
+   fraction of its value (so one noisy tick cannot move it by more than about that; a larger
+   one until the first contact has taught it, the first guess being only a rating), the
    surface's own rate's by its touch-down uncertainty.
 
 Updates happen only in contact (the force above a threshold); out of contact the estimate
@@ -46,6 +51,7 @@ __all__ = [
     "DEFAULT_STIFFNESS_INITIAL",
     "DEFAULT_STIFFNESS_MAX",
     "DEFAULT_STIFFNESS_MIN",
+    "FIRST_GUESS_UNCERTAINTY",
     "ContactRLS",
 ]
 
@@ -58,22 +64,28 @@ DEFAULT_STIFFNESS_INITIAL = 1e5
 #: Physical range of the contact stiffness [N/m]: a soft foam pad to a hard pad on steel.
 DEFAULT_STIFFNESS_MIN = 1e2
 DEFAULT_STIFFNESS_MAX = 1e7
-#: Standard deviation of the force over the memory [N] above which the stiffness is updated:
-#: ten times a 6-axis sensor's noise, so only a real transient (a touch-down, a hard spot)
-#: teaches the stiffness, not the noise nor the small errors of the surface's modelled motion.
+#: How far the force must stand off its mean over the memory [N] for the stiffness to be
+#: updated: ten times a 6-axis sensor's noise, so only a real transient (a touch-down, a hard
+#: spot) teaches the stiffness, not the noise nor the small errors of the surface's modelled
+#: motion.
 DEFAULT_EXCITATION_FORCE = 1.0
 #: Force noise standard deviation assumed by the update [N] (a 6-axis sensor's ~0.1 N).
 DEFAULT_FORCE_NOISE = 0.1
 #: Largest standard deviation of the stiffness the covariance may hold, relative to it [-].
 STIFFNESS_UNCERTAINTY = 0.5
+#: ... and until a contact has taught it (the first touch-down's transient is over): the
+#: first guess is a rating (a pad's data sheet, a part never touched), which may be off by
+#: several times (wear, backing, temperature; the robustness map's parts are 1/6 to 17 times
+#: their rating). Held at the learnt bound, a first contact on a part much stiffer than its
+#: rating takes tens of ticks to learn it, while a controller scheduled on it presses as if
+#: the part were soft.
+FIRST_GUESS_UNCERTAINTY = 3.0
 #: Initial standard deviation of the surface position [m] and of its own rate [m/s] (beyond
 #: the known one) at a touch-down.
 SURFACE_UNCERTAINTY = 0.01
 RATE_UNCERTAINTY = 0.001
 #: ... and its rate's, when nothing is known of it (a surface whose slope is not seen yet).
 UNKNOWN_RATE_UNCERTAINTY = 0.02
-#: The force variation a touch-down counts as, in excitation thresholds [-].
-TOUCH_EXCITATION = 3.0
 
 
 class ContactRLS:
@@ -86,7 +98,8 @@ class ContactRLS:
         stiffness_min: smallest ``k`` [N/m] the estimate may take.
         stiffness_max: largest ``k`` [N/m] the estimate may take.
         contact_force: force [N] at and above which the tool is in contact.
-        excitation_force: force standard deviation over the memory [N] needed to update ``k``.
+        excitation_force: how far the force must stand off its mean over the memory [N] for
+            ``k`` to be updated.
         force_noise: force noise standard deviation assumed [N], > 0.
 
     Attributes:
@@ -95,6 +108,8 @@ class ContactRLS:
         surface_rate: ``v_e`` [m/s].
         in_contact: whether the last force was a contact.
         excited: whether the last update changed the stiffness.
+        learnt: whether a contact's transient has taught the stiffness (until then its
+            uncertainty is that of a first guess, :data:`FIRST_GUESS_UNCERTAINTY`).
     """
 
     def __init__(
@@ -135,9 +150,10 @@ class ContactRLS:
         self._P = (0.0,) * 6
         self.in_contact = False
         self._touched = False
+        self.learnt = False
+        self._was_excited = False
         self.excited = False
         self._mean_f = 0.0
-        self._var_f = 0.0
         self.surface = 0.0
         self.surface_rate = 0.0
         self._known_rate = 0.0
@@ -148,7 +164,7 @@ class ContactRLS:
         self._x_ref = x
         self._g = force / c
         self._q = 0.0
-        sigma_k = STIFFNESS_UNCERTAINTY * k
+        sigma_k = self._uncertainty_bound * k
         self._P = (
             sigma_k * sigma_k,
             0.0,
@@ -157,9 +173,8 @@ class ContactRLS:
             0.0,
             (k * RATE_UNCERTAINTY) ** 2,
         )
-        # a touch-down is an excitation (the force came from nothing): the stiffness may be
-        # learnt until the force has been steady for about a memory
-        self._mean_f, self._var_f = force, (TOUCH_EXCITATION * self.excitation_force) ** 2
+        # a touch-down is an excitation: the force came from nothing
+        self._mean_f = 0.0
         self._touched = True
 
     def update(
@@ -213,10 +228,8 @@ class ContactRLS:
         # 2. forgetting: all of it while the force varies (the stiffness is observable),
         # else only the surface's part
         deviation = force - self._mean_f
-        mix = 1.0 - lam
-        self._mean_f += mix * deviation
-        self._var_f = (1.0 - mix) * (self._var_f + mix * deviation * deviation)
-        self.excited = learn_stiffness and math.sqrt(self._var_f) >= self.excitation_force
+        self._mean_f += (1.0 - lam) * deviation
+        self.excited = learn_stiffness and abs(deviation) >= self.excitation_force
         if self.excited:
             a, b, cc, d, e, f = a / lam, b / lam, cc / lam, d / lam, e / lam, f / lam
         else:
@@ -237,7 +250,10 @@ class ContactRLS:
         # 4. guards: the stiffness in its physical range, its covariance bounded
         if k < self.stiffness_min or k > self.stiffness_max:
             k = min(max(k, self.stiffness_min), self.stiffness_max)
-        bound = (STIFFNESS_UNCERTAINTY * k) ** 2
+        if self._was_excited and not self.excited:
+            self.learnt = True  # the first transient is over: the stiffness is a measurement
+        self._was_excited = self.excited
+        bound = (self._uncertainty_bound * k) ** 2
         if a > bound:
             scale = math.sqrt(bound / a)
             a, b, cc = bound, b * scale, cc * scale
@@ -251,6 +267,10 @@ class ContactRLS:
         self._P = (a, b, cc, d, e, f)
         self._publish(x)
         return True
+
+    @property
+    def _uncertainty_bound(self) -> float:
+        return STIFFNESS_UNCERTAINTY if self.learnt else FIRST_GUESS_UNCERTAINTY
 
     @property
     def stiffness_uncertainty(self) -> float:
