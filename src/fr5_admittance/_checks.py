@@ -1,7 +1,4 @@
-"""Small argument checks shared by every constructor; each raises :class:`InvalidParameter`.
-
-Also :func:`float_values`, the one conversion the per-tick scalar paths share.
-"""
+"""Small argument checks shared by every constructor; each raises :class:`InvalidParameter`."""
 
 from __future__ import annotations
 
@@ -16,7 +13,6 @@ __all__ = [
     "count",
     "finite",
     "finite_array",
-    "float_values",
     "in_range",
     "non_negative",
     "one_of",
@@ -111,12 +107,3 @@ def finite_array(name: str, value: object, shape: tuple[int, ...] | None = None)
 
 def _unit(unit: str) -> str:
     return f" [{unit}]" if unit else ""
-
-
-def float_values(values: object) -> object:
-    """Return an array as a list of Python floats, a sequence of floats as it is.
-
-    The per-tick scalar paths take either: on a few numbers, float arithmetic costs a fraction
-    of one NumPy call, so a caller that has the floats already passes them.
-    """
-    return values.tolist() if isinstance(values, np.ndarray) else values

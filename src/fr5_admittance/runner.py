@@ -55,7 +55,7 @@ class Runner:
     Attributes:
         log: the run's log (opened by :meth:`open_log`, or by :meth:`run` if not).
         metrics: the run's metrics, accumulated as the log fills.
-        true_metrics: the same of the plant's true contact force along the tool.
+        true_metrics: the force metrics of the plant's true contact force along the tool.
         warnings: settings that had no effect or a doubtful one (set by the builder).
         calibration: the payload identification to run before the first run (set by the
             builder when the plant's readings include the tool's weight), or ``None``.
@@ -108,7 +108,7 @@ class Runner:
             memory_ticks: rows the log holds in memory before it streams to ``spool_dir``.
         """
         self.metrics = self.new_metrics()
-        self.true_metrics = self.new_metrics()
+        self.true_metrics = self.new_metrics(forces_only=True)
         self.log = TickLog(
             self.ticks,
             self.channels,
@@ -119,8 +119,14 @@ class Runner:
         )
         return self.log
 
-    def new_metrics(self, steady_window: float | None = None) -> RunMetrics:
-        """Return empty metrics of this run's path (``steady_window`` [s]: the run's)."""
+    def new_metrics(
+        self, steady_window: float | None = None, forces_only: bool = False
+    ) -> RunMetrics:
+        """Return empty metrics of this run's path (``steady_window`` [s]: the run's).
+
+        ``forces_only``: the force metrics alone (for the true force,
+        :func:`true_force_block`).
+        """
         pressing = [span for span in self.path.phase_spans() if span[0] in FORCE_METRIC_PHASES]
         end = pressing[-1][2] - 1 if pressing else 0
         limits = self.robot.limits
@@ -133,6 +139,7 @@ class Runner:
             limits.lower,
             limits.upper,
             limits.velocity,
+            forces_only,
         )
 
     def _add_block(self, block) -> None:

@@ -46,6 +46,9 @@ class RunMetrics:
         pressing_end_time: time [s] of the planned last pressing tick.
         steady_window: length [s] of the final window for the band and RMS.
         lower, upper, velocity: the robot's joint limits [rad, rad/s].
+        forces_only: keep only the force metrics (peak, overshoot, band, RMS, settling and
+            rise time); the others are ``None`` (the true-force metrics: their path, joints
+            and IK times are the run's own).
     """
 
     def __init__(
@@ -58,8 +61,10 @@ class RunMetrics:
         lower: np.ndarray,
         upper: np.ndarray,
         velocity: np.ndarray,
+        forces_only: bool = False,
     ) -> None:
         self.force = float(force)
+        self.forces_only = bool(forces_only)
         self._pressing = np.asarray(pressing_codes)
         self._polish = int(polish_code)
         self.pressing_end_time = float(pressing_end_time)
@@ -109,6 +114,8 @@ class RunMetrics:
             raw = raw[np.isfinite(raw)]
             if raw.size:  # the sensor's own largest reading, also where the loop held it
                 self._peak = max(self._peak, float(np.max(raw)))
+        if self.forces_only:
+            return
         polish = phase == self._polish
         if polish.any():
             offset = block["p_tip"][polish] - block["p_tip_planned"][polish]
@@ -181,6 +188,7 @@ class RunMetrics:
         if self._rise_high is not None and self._rise_low is not None:
             rise = self._rise_high - self._rise_low
         polished = self._polish_ticks > 0
+        joints = self.ticks > 0 and not self.forces_only
         return {
             "peak_N": self._peak if pressed else None,
             "overshoot_N": max(0.0, self._peak - self.force) if pressed else None,
@@ -192,8 +200,8 @@ class RunMetrics:
                 1e3 * math.sqrt(self._path_sq / self._polish_ticks) if polished else None
             ),
             "path_error_max_mm": 1e3 * self._path_max if polished else None,
-            "min_joint_margin_rad": self._margin if self.ticks else None,
-            "max_joint_speed_ratio": self._speed if self.ticks else None,
+            "min_joint_margin_rad": self._margin if joints else None,
+            "max_joint_speed_ratio": self._speed if joints else None,
             "ik_median_us": self._ik_percentile(50.0),
             "ik_p99_us": self._ik_percentile(99.0),
         }

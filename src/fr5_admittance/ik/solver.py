@@ -121,8 +121,9 @@ class DiffIK:
                 )
             )
             row = rows.stop
-        self._Ax, self._clipped, self._gap = np.zeros(nv + m), np.zeros(nv + m), np.zeros(nv + m)
+        self._Ax, self._clipped = np.zeros(nv + m), np.zeros(nv + m)
         self._clipped_box = self._clipped[:nv]
+        self._dt_vector = np.full(nv, self.dt)
         #: steps taken since construction or :meth:`reset` (each :meth:`step` call counts)
         self.steps = 0
 
@@ -195,14 +196,28 @@ class DiffIK:
         """Return the largest violation of ``lower <= A x <= upper`` and ``x`` clipped to the box.
 
         The violation is NaN or inf if ``x`` is not finite. ``A x`` starts with ``I x = x``
-        (exactly, for finite ``x``), so clipping ``A x`` clips ``x`` too.
+        (exactly, for finite ``x``), so clipping ``A x`` clips ``x`` too. On Python floats:
+        the dozen entries cost less so than three more NumPy calls, and a solution within
+        its bounds (the usual case) is only copied.
         """
-        Ax = np.dot(self._A, x, out=self._Ax)
+        Ax = self._A.dot(x, self._Ax)
+        values = Ax.tolist()
+        total = sum(values)  # NaN or inf if any entry is: the comparisons miss a NaN
+        if not math.isfinite(total):
+            return total, x.copy()
+        worst = 0.0
+        for value, low, high in zip(
+            values, self._bounds_lower.tolist(), self._bounds_upper.tolist(), strict=True
+        ):
+            if value > high:
+                if value - high > worst:
+                    worst = value - high
+            elif value < low and low - value > worst:
+                worst = low - value
+        if worst == 0.0:
+            return 0.0, x.copy()
         clipped = np.maximum(Ax, self._bounds_lower, out=self._clipped)
         np.minimum(clipped, self._bounds_upper, out=clipped)
-        values = np.subtract(Ax, clipped, out=self._gap).tolist()
-        total = sum(values)  # NaN or inf if any entry is: max() alone can miss a NaN
-        worst = max(max(values), -min(values)) if math.isfinite(total) else total
         return worst, self._clipped_box.copy()
 
     def step(self, q: np.ndarray | None = None) -> IKResult:
@@ -223,14 +238,14 @@ class DiffIK:
                 reasons.append(f"{backend.name}: {result.status}")
                 continue
             worst, v = self._check(x)  # v: x clipped, so limits hold exactly from here on
-            worst = max(worst, 0.0)
             if not worst <= self.tolerance:  # also true for NaN
                 reasons.append(f"{backend.name}: violates a limit by {worst:.3g} rad/s")
                 continue
             for limit in self._stateful:
                 limit.record(v)
             self.steps += 1
-            return IKResult(v, v * self.dt, result.status, backend.name, result.iterations, worst)
+            dq = np.multiply(v, self._dt_vector)  # v * dt: an array operand converts cheaper
+            return IKResult(v, dq, result.status, backend.name, result.iterations, worst)
         self.steps += 1
         raise NoSolutionFound(self.solver, self.problem(), "; ".join(reasons))
 

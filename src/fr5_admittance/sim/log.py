@@ -3,8 +3,9 @@
 The loop declares its channels once (name, per-tick shape, unit) and hands over each tick as
 one tuple (:meth:`TickLog.append`): appending a tuple costs a fraction of one NumPy store, and
 the rows are moved into arrays in blocks of :data:`FLUSH_TICKS` (and whenever a channel is
-read). Each block is offered to ``on_block`` first, every tick of it, so running metrics see
-the whole run even when the log keeps one tick in ``every``.
+read), a channel at a time, through ``struct`` where it can (:func:`_fill`). Each block is
+offered to ``on_block`` first, every tick of it, so running metrics see the whole run even
+when the log keeps one tick in ``every``.
 
 A log of up to ``memory_ticks`` rows lives in memory. A longer one keeps only its last chunk
 of :data:`CHUNK_TICKS` rows there and appends the others to raw files in a spool folder, so a
@@ -21,6 +22,7 @@ import io
 import json
 import os
 import shutil
+import struct
 import tempfile
 import zipfile
 import zlib
@@ -83,6 +85,31 @@ def atomic_write(path: Path, write: Callable[[Any], None], text: bool = False) -
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def _fill(column: np.ndarray, values: tuple) -> None:
+    """``column[:] = values``, one value per row: a number, or a sequence for a vector channel.
+
+    Through ``struct`` where it can: it converts a Python number in ~80 instructions, where
+    NumPy takes ~300, and a short list in ~250 per entry, where NumPy takes ~2,000, and the
+    log converts every value of every tick. Whatever ``struct`` does not take (rows that are
+    arrays, values that are not numbers, rows of the wrong length) goes through NumPy, so the
+    values stored, and the errors raised, are NumPy's.
+    """
+    n = len(values)
+    try:
+        if column.ndim == 1:
+            column[:] = np.frombuffer(struct.pack(f"{n}d", *values))
+            return
+        if column.ndim == 2 and type(values[0]) is not np.ndarray:
+            parts = tuple(zip(*values, strict=True))  # each component, over the rows
+            if len(parts) == column.shape[1]:
+                for j, part in enumerate(parts):
+                    column[:, j] = np.frombuffer(struct.pack(f"{n}d", *part))
+                return
+    except (struct.error, TypeError, ValueError, OverflowError):
+        pass  # not for struct: NumPy's conversion below
+    column[:] = values
 
 
 class _Channels(Mapping):
@@ -203,7 +230,7 @@ class TickLog:
         n = len(rows)
         first_tick = self.ticks - n
         for column, values in zip(self._block_columns, zip(*rows, strict=True), strict=True):
-            column[:n] = values
+            _fill(column[:n], values)
         self._pending = []
         self._last_block_size = n
         block = {name: column[:n] for name, column in self._block.items()}

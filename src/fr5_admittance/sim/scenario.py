@@ -374,7 +374,8 @@ def summarise(loop: Runner, steady_window: float | None = None) -> dict[str, Any
     if metrics is None:
         raise Fr5AdmittanceError("the loop has not run: no metrics yet")
     if steady_window is not None and steady_window != metrics.steady_window:
-        metrics, true = loop.new_metrics(steady_window), loop.new_metrics(steady_window)
+        metrics = loop.new_metrics(steady_window)
+        true = loop.new_metrics(steady_window, forces_only=True)
         for block in loop.log.blocks():
             metrics.add(block)
             if loop.has_truth(block):

@@ -18,7 +18,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .._checks import finite_array, float_values, non_negative, positive
+from .._checks import finite_array, non_negative, positive
 from ..errors import InvalidParameter
 
 __all__ = ["ForceTorqueSensor", "pressing_force"]
@@ -169,7 +169,8 @@ class ForceTorqueSensor:
                 axes, moments about the sensor origin.
             R_world_sensor: orientation (3, 3) of the sensor frame in the world.
         """
-        fx, fy, fz, mx, my, mz = float_values(wrench_world)
+        w = wrench_world  # an array as floats, inline: a helper's call costs more than this
+        fx, fy, fz, mx, my, mz = w.tolist() if isinstance(w, np.ndarray) else w
         (xx, xy, xz), (yx, yy, yz), (zx, zy, zz) = R_world_sensor.tolist()
         # [R^T f, R^T m]: the wrench in sensor axes
         line = self._line

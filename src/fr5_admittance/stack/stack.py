@@ -163,7 +163,12 @@ class ControllerStack:
             self.tilt.reset()
         if self.inertia is not None:
             self.inertia.reset()
-        self._sensed = self.robot.data  # the kinematics sense() read the tool from
+        # live views of the tool's orientation in both kinematics sense() reads it from (a
+        # lookup through pinocchio's frames costs ~6,000 instructions, 1.5 % of a tick);
+        # _sensed_R is the one of the kinematics the last sense() read the tool from
+        self._R_cmd = self.robot.data.oMf[self._tool_id].rotation
+        self._R_measured = self._measured.oMf[self._tool_id].rotation
+        self._sensed_R = self._R_cmd
         self._tip_prev: list[float] | None = None
         self.e_prev = 0.0
         self.retract: tuple | None = None  # (point, normal, orientation, correction) held
@@ -186,7 +191,7 @@ class ControllerStack:
         if self.estimating:
             estimate, axis = self.estimate(k, self._compensated, tip, f, flags)
         else:  # nobody reads it: not worth a quarter of the tick
-            R = self._sensed.oMf[self._tool_id].rotation.tolist()
+            R = self._sensed_R.tolist()
             estimate, axis = NO_ESTIMATE, (-R[0][2], -R[1][2], -R[2][2])
         e, f_desired, phase, target, flags = self.control_force(k, f, flags)
         if self.tilt is not None:
@@ -194,30 +199,35 @@ class ControllerStack:
         command = self.target(e, target)
         result, ik_us = self.solve(k)
         e_realised = self.realise(k, e, target, command, result, flags)
-        i = k - self.targets.base
-        self.record = StackRecord(
-            t=k * self.dt,
-            phase=phase,
-            force_desired=f_desired,
-            force_setpoint=self.controller.setpoint,
-            force_measured=f,
-            force_raw=f_raw,
-            correction=e,
-            correction_realised=e_realised,
-            p_tip=tip,
-            p_tip_planned=self.targets.p_world[i],
-            n_planned=self.targets.n_out[i],
-            q=observation.q,
-            q_cmd=self.q_cmd,
-            v_cmd=self._v_zero if result is None else result.v,
-            ik_us=ik_us,
-            safety=flags,
-            position_normal=estimate.position,
-            stiffness_est=estimate.stiffness,
-            surface_est=estimate.surface,
-            surface_rate_est=estimate.surface_rate,
-            normal_est=estimate.normal,
-            tool_axis=axis,
+        T, i = self.targets, k - self.targets.base
+        # by position, in STACK_CHANNELS order (a test holds the record to the table): a
+        # 22-field named tuple built by keyword costs five times as much, 3 % of a tick
+        self.record = tuple.__new__(  # StackRecord._make without its Python-level call
+            StackRecord,
+            (
+                k * self.dt,  # t
+                phase,
+                f_desired,  # force_desired
+                self.controller.setpoint,  # force_setpoint
+                f,  # force_measured
+                f_raw,  # force_raw
+                e,  # correction
+                e_realised,  # correction_realised
+                tip,  # p_tip
+                T.p_world[i],  # p_tip_planned
+                T.n_out[i],  # n_planned
+                observation.q,  # q
+                self.q_cmd,  # q_cmd
+                self._v_zero if result is None else result.v,  # v_cmd
+                ik_us,
+                flags,  # safety
+                estimate.position,  # position_normal
+                estimate.stiffness,  # stiffness_est
+                estimate.surface,  # surface_est
+                estimate.surface_rate,  # surface_rate_est
+                estimate.normal,  # normal_est
+                axis,  # tool_axis
+            ),
         )
         self._decide(result, target)
         self.tick = k + 1
@@ -235,7 +245,7 @@ class ControllerStack:
         """
         q, wrench = observation.q, observation.wrench
         if q.tolist() == self._q_cmd_floats:
-            tip, data = self._p_cmd.tolist(), self.robot.data
+            tip, data, self._sensed_R = self._p_cmd.tolist(), self.robot.data, self._R_cmd
         else:
             model, data = self.robot.model, self._measured
             pin.forwardKinematics(model, data, q)
@@ -243,7 +253,7 @@ class ControllerStack:
             if self.payload is not None:
                 pin.updateFramePlacement(model, data, self._sensor_id)
             tip = data.oMf[self._tool_id].translation.tolist()
-        self._sensed = data
+            self._sensed_R = self._R_measured
         if self.payload is None:
             self._compensated = wrench
             return tip, -wrench.item(2), wrench
@@ -308,9 +318,7 @@ class ControllerStack:
         nx, ny, nz = T.n_out[i]
         tx, ty, tz = tip
         x = (tx - px) * nx + (ty - py) * ny + (tz - pz) * nz
-        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = self._sensed.oMf[
-            self._tool_id
-        ].rotation.tolist()
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = self._sensed_R.tolist()
         w0, w1, w2 = wrench.item(0), wrench.item(1), wrench.item(2)
         force_world = (
             r00 * w0 + r01 * w1 + r02 * w2,

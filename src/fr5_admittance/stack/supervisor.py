@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import finite, float_values, non_negative, positive
+from .._checks import finite, non_negative, positive
 from ..errors import InvalidParameter
 from ..status import ABORT_STATUSES, EXIT_CODES, RETRACT_STATUSES, STATUSES
 
@@ -199,6 +199,9 @@ class Supervisor:
     def reset(self) -> None:
         """Forget the run: no fault, no status, no last reading."""
         self.status = "completed"
+        #: True once a status other than ``completed`` is set (an attribute, not a property:
+        #: the loop asks every tick)
+        self.tripped = False
         self.reason = ""
         self.tick: int | None = None  # the tick the status was set at
         self.sensor_faults = 0
@@ -225,11 +228,7 @@ class Supervisor:
         """End the run with ``status`` at ``tick`` (the first trip wins)."""
         if self.status == "completed":
             self.status, self.tick, self.reason = status, tick, reason
-
-    @property
-    def tripped(self) -> bool:
-        """True once a status other than ``completed`` is set."""
-        return self.status != "completed"
+            self.tripped = status != "completed"
 
     def reading(self, tick: int, wrench: np.ndarray, force: float) -> float:
         """Return the pressing force [N] to use: ``force``, or the last good one on a fault.
@@ -403,7 +402,7 @@ class Supervisor:
 
     def workspace(self, tick: int, p_tip: object) -> None:
         """Trip ``workspace_violation`` if the tool tip [m] ((3,) array or floats) is outside."""
-        x, y, z = float_values(p_tip)
+        x, y, z = p_tip.tolist() if isinstance(p_tip, np.ndarray) else p_tip
         (x0, y0, z0), (x1, y1, z1) = self._low, self._high
         if not (x0 <= x <= x1 and y0 <= y <= y1 and z0 <= z <= z1):
             self.trip(

@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import float_values, non_negative, positive
+from .._checks import non_negative, positive
 from .stiffness import Stiffness, as_stiffness
 from .surface import Surface
 
@@ -16,13 +16,16 @@ __all__ = ["DEFAULT_SLIP_SPEED", "ContactState", "SpringContact", "wrench_about"
 # Friction is smoothed as mu * Fn * v_t / sqrt(|v_t|^2 + v_s^2): below v_s it fades to zero
 # instead of flipping sign every tick. 1 mm/s is well under polishing feeds (10-50 mm/s).
 DEFAULT_SLIP_SPEED = 1e-3  # [m/s]
+#: The force of a contact that does not press [N].
+NO_FORCE = (0.0, 0.0, 0.0)
 
 
 class ContactState(NamedTuple):
     """The contact at one instant.
 
     Attributes:
-        force_world: force (3,) [N] the surface exerts on the tool, in the world frame.
+        force_world: force [N] the surface exerts on the tool, in the world frame: three
+            floats (a tuple: an array per tick would cost more than the force itself).
         normal_force: its normal part [N], >= 0 (pressing positive).
         depth: penetration [m], > 0 in contact (the negative signed distance).
         normal_world: unit outward surface normal at the contact, three floats.
@@ -30,7 +33,7 @@ class ContactState(NamedTuple):
         stiffness: the stiffness [N/m] used (0 out of contact).
     """
 
-    force_world: np.ndarray
+    force_world: tuple[float, float, float]
     normal_force: float
     depth: float
     normal_world: tuple[float, float, float]
@@ -46,9 +49,11 @@ def wrench_about(
     Each argument is a (3,) array or three floats. Scalar arithmetic: it runs every control
     tick, and ``np.cross`` on 3-vectors costs ~10x more than these six products.
     """
-    fx, fy, fz = float_values(force_world)
-    ax, ay, az = float_values(p_application_world)
-    bx, by, bz = float_values(p_ref_world)
+    # an array as floats, inline: a helper's call would cost a fifth of this function
+    f, a, b = force_world, p_application_world, p_ref_world
+    fx, fy, fz = f.tolist() if isinstance(f, np.ndarray) else f
+    ax, ay, az = a.tolist() if isinstance(a, np.ndarray) else a
+    bx, by, bz = b.tolist() if isinstance(b, np.ndarray) else b
     rx, ry, rz = ax - bx, ay - by, az - bz
     return fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx
 
@@ -94,18 +99,19 @@ class SpringContact:
         # scalar float arithmetic: cheaper than numpy on 3-vectors in the per-tick path
         distance, nx, ny, nz = self.surface.distance_normal_xyz(*p_tip_world.tolist())
         if distance >= 0.0:
-            return ContactState(np.zeros(3), 0.0, 0.0, (nx, ny, nz), False, 0.0)
+            return ContactState(NO_FORCE, 0.0, 0.0, (nx, ny, nz), False, 0.0)
         depth = -distance
         k = self.stiffness(t, p_tip_world)
-        vx, vy, vz = float_values(v_tip_world)
+        v = v_tip_world
+        vx, vy, vz = v.tolist() if isinstance(v, np.ndarray) else v
         v_normal = nx * vx + ny * vy + nz * vz
         normal_force = k * depth - self.damping * v_normal
         if normal_force <= 0.0:
-            return ContactState(np.zeros(3), 0.0, depth, (nx, ny, nz), True, k)
+            return ContactState(NO_FORCE, 0.0, depth, (nx, ny, nz), True, k)
         fx, fy, fz = normal_force * nx, normal_force * ny, normal_force * nz
         if self.friction > 0.0:
             tx, ty, tz = vx - v_normal * nx, vy - v_normal * ny, vz - v_normal * nz
             speed_sq = tx * tx + ty * ty + tz * tz
             scale = self.friction * normal_force / math.sqrt(speed_sq + self._slip_speed_sq)
             fx, fy, fz = fx - scale * tx, fy - scale * ty, fz - scale * tz
-        return ContactState(np.array((fx, fy, fz)), normal_force, depth, (nx, ny, nz), True, k)
+        return ContactState((fx, fy, fz), normal_force, depth, (nx, ny, nz), True, k)
