@@ -130,7 +130,10 @@ class KinematicPlant:
 
     def _observe(self) -> Observation:
         t = self._k * self.dt
-        self._frames(self._q)
+        model, data = self._model, self._data  # _frames(), inline: once a tick
+        pin.forwardKinematics(model, data, self._q)
+        pin.updateFramePlacement(model, data, self._tool_id)
+        pin.updateFramePlacement(model, data, self._sensor_id)
         x, y, z = tip = self._p_tip.tolist()
         px, py, pz = self._previous
         inv_dt = 1.0 / self.dt

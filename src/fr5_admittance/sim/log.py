@@ -178,6 +178,7 @@ class TickLog:
         self._arrays = {name: np.full((size, *s), np.nan) for name, s in self.shapes.items()}
         self._block = {name: np.empty((FLUSH_TICKS, *s)) for name, s in self.shapes.items()}
         self._columns = list(self._arrays.values())
+        self._width = len(self._columns)
         self._block_columns = list(self._block.values())
         self.arrays: Mapping[str, np.ndarray] = _Channels(self, self._arrays)
         self.on_block = on_block
@@ -199,9 +200,9 @@ class TickLog:
         """
         if self.ticks >= self.capacity:
             raise Fr5AdmittanceError(f"the log is full: it holds {self.capacity} ticks")
-        if len(row) != len(self._columns):
+        if len(row) != self._width:
             raise Fr5AdmittanceError(
-                f"log row {self.ticks} has {len(row)} values for {len(self._columns)} channels"
+                f"log row {self.ticks} has {len(row)} values for {self._width} channels"
             )
         self._pending.append(row)
         self.ticks += 1

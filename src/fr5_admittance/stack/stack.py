@@ -229,7 +229,8 @@ class ControllerStack:
                 axis,  # tool_axis
             ),
         )
-        self._decide(result, target)
+        if self.supervisor.tripped:  # (asked here: a call every tick costs 0.4 % of it)
+            self._decide(result, target)
         self.tick = k + 1
         return self.q_cmd
 
@@ -443,8 +444,6 @@ class ControllerStack:
     def _decide(self, result, target: tuple) -> None:
         """After a trip: retract (the statuses that call for it), then stop."""
         sup = self.supervisor
-        if not sup.tripped:
-            return
         if self.retract is None and sup.status in RETRACT_STATUSES and result is not None:
             # tripped after the force stage (a search that found no part): retract from the
             # next tick on, from this tick's target
