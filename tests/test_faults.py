@@ -48,39 +48,12 @@ def test_faults_json_has_the_documented_keys(capsys):
     }
 
 
-#: Fault runs the MuJoCo plant does not pass today, with the measured cause (tool weight
-#: compensated, its inertia not: ``payload.inertia`` off, the default).
-_DELAY = (
-    "MuJoCo: the 1.2 kg tool's acceleration on the approach reads 1.0 N in the air (the "
-    "kinematic sensor there reads nothing: its tool is not accelerated so), above the 0.5 N "
-    "touch threshold: the approach's speed limit is lifted before the part, the tool meets it "
-    "fast and the 5 ticks (40 ms) of servo delay carry it on after the abort: measured peak "
-    "27.6 N (AC) against 17.0 N on the kinematic plant; with payload.inertia = true 19.7 N"
-)
-_HARD_SPOT = (
-    "MuJoCo: the force rises 5 N a tick into the 10x hard spot and the retract acts about "
-    "two 8 ms ticks after the abort (servo lag and the dynamic arm): measured peak 22.4 N "
-    "(AC), 22.5 N (AAC), 23.0 N (TD+AAC), over the matrix's 22 N (limit + 10 %); "
-    "kinematic 19.9 N"
-)
-_HIGHER = (
-    "MuJoCo: AAC's stepped landing on a part 5 mm higher overshoots about 1 N more than on "
-    "the kinematic plant (true 18.5 N against a 17.7 N peak) and the force limit's "
-    "look-ahead trips at 20.02 N predicted: aborted where the kinematic run completes"
-)
-MUJOCO_FAILS = {
-    ("surface_5mm_higher", "AAC"): _HIGHER,
-    ("hard_spot_10x", "AC"): _HARD_SPOT,
-    ("hard_spot_10x", "AAC"): _HARD_SPOT,
-    ("hard_spot_10x", "TD+AAC"): _HARD_SPOT,
-    ("servo_delay_5_ticks", "AC"): _DELAY,
-    ("servo_delay_5_ticks", "AAC"): _DELAY,
-    ("servo_delay_5_ticks", "TD+AAC"): _DELAY,
-}
-#: The MuJoCo matrix here: every fault with TD+AAC, and the known failures' other controllers.
-MUJOCO_RUNS = [(f, "TD+AAC") for f in FAULTS] + [
-    (f, c) for f in FAULTS for c in ("AC", "AAC") if (f.name, c) in MUJOCO_FAILS
-]
+#: Fault runs the MuJoCo plant does not pass today, with the measured cause (none: all 36
+#: pass since the approach's soft landing holds until a pressing phase's force is half felt and
+#: the retract outruns a stiffening contact). A row listed here is a strict xfail.
+MUJOCO_FAILS: dict[tuple[str, str], str] = {}
+#: The MuJoCo matrix here: the whole of it, every fault with every matrix controller.
+MUJOCO_RUNS = [(f, c) for f in FAULTS for c in MATRIX_CONTROLLERS]
 
 
 @pytest.mark.slow

@@ -150,6 +150,24 @@ def test_an_approach_meets_the_part_slowly_until_the_force_has_landed():
     assert sup.correction(-0.01, 0.0) == -0.01
 
 
+def test_a_reading_on_the_approach_neither_touches_down_nor_lands():
+    """On the approach nothing is desired (0 N): a reading over contact_force there (the
+    tool's own acceleration in the air, or the part met early) is no touch-down and does not
+    lift the approach's speed limit; the pressing phase's first touch still restarts the
+    shaper, and the landing ends at half its desired force (before the fix the first such
+    reading ended the landing: half of 0 N is reached at once)."""
+    settings = SafetySettings()
+    sup = Supervisor(settings, DT, 10.0, touching_at_start=False)
+    for force in (0.6, 1.0, 3.0):  # approach ticks: desired and setpoint 0
+        assert sup.contact(force, 0.0, 0.0) is False
+        assert sup.reapproach
+    assert sup.correction(-0.01, 0.0) == pytest.approx(-settings.approach_speed * DT)
+    assert sup.contact(1.0, 10.0, 10.0) is True  # the pressing phase's first touch
+    assert sup.reapproach
+    sup.contact(5.0, 10.0, 10.0)
+    assert not sup.reapproach
+
+
 def test_force_limit_looks_ahead_along_the_rise():
     sup = Supervisor(SafetySettings(force_limit=20.0), DT, 10.0, reaction_time=5 * DT)
     sup.force(0, 10.0)

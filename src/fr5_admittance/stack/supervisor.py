@@ -63,11 +63,18 @@ CONTACT_LOSS_FRACTION = 0.05
 #: Speed [m/s] at which the correction may move toward the part before the first touch and
 #: after contact loss ...
 APPROACH_SPEED = 0.01
-#: ... until the force reaches this fraction of the (shaped) setpoint: a soft landing, so
-#: that the force loop does not drive into the part with the speed it built up in the air.
+#: ... until the force reaches this fraction of the desired force, in a pressing phase (on the
+#: approach, nothing is desired: no landing there): a soft landing, so that the force loop
+#: does not drive into the part with the speed it built up in the air.
 LANDING_FRACTION = 0.5
-#: Retract speed [m/s] and distance [m] along the outward normal after an abort.
-RETRACT_SPEED = 0.05
+#: Retract speed [m/s] and distance [m] along the outward normal after an abort. The retract
+#: has to unload the contact faster than a stiffening one loads it: on the 6000 N/m pad 0.1 m/s
+#: unloads 4.8 N per 8 ms tick, as fast as the fault matrix's 10x hard spot loads it at the
+#: abort (5 N a tick); 0.05 m/s (2.4 N a tick) let the force rise on for one tick after the
+#: abort on the kinematic plant (18.0 to 19.9 N) and two on the MuJoCo arm (17.9 to 22.4 N),
+#: 0.1 m/s from the abort's tick on (peaks 18.0 and 17.9 N). Still slow: a tenth of the tool
+#: speed limit, under ISO 10218-1's 0.25 m/s reduced speed.
+RETRACT_SPEED = 0.1
 RETRACT_DISTANCE = 0.02
 #: Horizon [s] over which the force limit looks ahead at the force's current rise; 0 = one
 #: tick more than the arm's own reaction (servo delay and lag, sensor delay and filter), which
@@ -300,6 +307,15 @@ class Supervisor:
         slowly whatever the force loop asks; the limit holds until the force reaches
         ``LANDING_FRACTION`` of the desired force (soft landing).
 
+        A touch-down is felt only where a force is asked for (``desired > 0``): on the
+        approach, where nothing is to be pressed, half of nothing is no landing, and a
+        reading over ``contact_force`` there (the part met early, or the tool's own
+        acceleration and vibration on an arm that is not rigid: measured on the MuJoCo FR5,
+        up to 0.52 N in the air with the 0.1 N sensor noise) neither restarts the controller
+        nor lifts the approach's speed limit. The force loop may still back away from a part
+        met early; toward it the correction keeps the approach speed until the pressing
+        phases' force is half felt.
+
         Args:
             force: measured pressing force [N].
             desired: the desired force of this tick [N] (0 outside the pressing phases).
@@ -323,7 +339,7 @@ class Supervisor:
                 self.contact_losses += 1
             return False
         self._out_of_contact = 0
-        if not self.reapproach or force < threshold:
+        if not self.reapproach or force < threshold or desired <= 0.0:
             return False
         touch = not self._felt
         self._felt = True
