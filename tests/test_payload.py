@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from fr5_admittance.errors import InvalidParameter
 from fr5_admittance.robot.tool import PolishingTool
 from fr5_admittance.runs import load_scenario
+from fr5_admittance.sim.faults import BASE_OVERRIDES
 from fr5_admittance.sim.scenario import build
 from fr5_admittance.stack.payload import (
     Calibration,
@@ -226,3 +227,48 @@ def test_a_payload_on_a_sensor_zeroed_at_rest_reads_zero_there_and_its_weight_el
     assert np.allclose(zeroed.compensate(reading, R1), 0.0, atol=1e-12)
     assert np.linalg.norm(reading[:3]) > 0.5 * TOOL_MASS * 9.81  # the tilt moved the weight
     assert zeroed.zeroed(R1).force_bias != zeroed.force_bias  # each zero sets its own
+
+
+def _contact_forces(*sets: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A run from 10 mm above the part, the tool on the sensor and known: the forces the
+    supervisor judged the contact by, the controller's, and the true ones, per tick."""
+    runner = build(
+        load_scenario(
+            "fr5-experiment",
+            "TD+AAC",
+            [
+                *BASE_OVERRIDES,  # the fault matrix's run: 10 mm above the part
+                "sensor.noise_std=0.0",
+                f"robot.tool_mass={TOOL_MASS}",
+                "sensor.tool_weight=true",
+                'payload.compensation="stored"',
+                f"payload.mass={TOOL_MASS}",
+                f"payload.com={TRUE_COM.tolist()}",
+                *sets,
+            ],
+        )
+    )
+    judged = []
+    contact = runner.stack.supervisor.contact
+
+    def recorded(force, desired, setpoint):
+        judged.append(force)
+        return contact(force, desired, setpoint)
+
+    runner.stack.supervisor.contact = recorded
+    runner.run()
+    assert runner.log.meta["status"] == "completed"
+    data = runner.log.view()
+    return np.array(judged), data["force_measured"], data["force_tool"]
+
+
+def test_the_contact_is_judged_without_the_tools_inertia():
+    """payload.contact_inertia (default): the supervisor's contact force has the tool's m a
+    taken off while the controller's keeps it (payload.inertia off): in the air it reads
+    nothing though the reading has the accelerated tool. Off, the two are the same."""
+    judged, measured, true = _contact_forces()
+    air = slice(0, int(np.flatnonzero(true > 0.0)[0]))
+    assert np.max(np.abs(measured[air])) > 0.3  # [N] the tool's m a on the approach
+    assert np.max(np.abs(judged[air])) < 1e-6
+    judged, measured, _ = _contact_forces("payload.contact_inertia=false")
+    np.testing.assert_array_equal(judged, measured)

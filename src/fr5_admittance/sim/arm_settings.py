@@ -188,6 +188,17 @@ POLISH_SCHEMA = Schema(
             kind="bool",
         ),
         _s(
+            "payload.contact_inertia",
+            True,
+            "",
+            "take the tool's inertia (as payload.inertia computes it) off the force the "
+            "supervisor judges the contact by: the touch-down, the soft landing's end and "
+            "contact loss, even when payload.inertia leaves it in the controller's force; the "
+            "tool accelerated in the air is then no touch (with the weight only, measured on "
+            "MuJoCo's freeform approach: up to 1.3 N in the air, 0.16 N with it taken off)",
+            kind="bool",
+        ),
+        _s(
             "payload.tilt",
             0.6,
             "rad",

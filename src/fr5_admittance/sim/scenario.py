@@ -279,6 +279,10 @@ def build(
         stack.inertia = ToolInertia(
             dt, config["sensor.delay_ticks"], config["sensor.cutoff_hz"] or None
         )
+    elif mode != "off" and config["payload.contact_inertia"]:
+        stack.contact_inertia = ToolInertia(
+            dt, config["sensor.delay_ticks"], config["sensor.cutoff_hz"] or None
+        )
     if mode == "stored":
         stack.payload = Payload(config["payload.mass"], tuple(config["payload.com"]))
     calibration = None

@@ -94,6 +94,10 @@ class ControllerStack:
             not estimate logs NaN estimates (the estimator costs about a quarter of a tick).
         inertia: the tool's inertia on the sensor, which :meth:`sense` takes off with the
             weight (needs a :attr:`payload`); ``None``: the weight only.
+        contact_inertia: the tool's inertia taken off only the force the supervisor judges
+            the contact by (touch-down, soft landing, contact loss), not the controller's
+            (needs a :attr:`payload`; unused when ``inertia`` is given, which takes it off
+            both): the tool accelerated in the air is no touch.
 
     Attributes:
         payload: the tool on the sensor, whose weight :meth:`sense` takes off each reading
@@ -117,6 +121,7 @@ class ControllerStack:
         sensor_frame: str = "ft_sensor",
         estimating: bool | None = None,
         inertia: ToolInertia | None = None,
+        contact_inertia: ToolInertia | None = None,
     ) -> None:
         self.robot, self.path, self.controller = robot, path, controller
         self.ik, self.frame_task, self.force = ik, frame_task, force
@@ -128,6 +133,7 @@ class ControllerStack:
         self._sensor_id = robot.frame_id(sensor_frame)
         self.payload: Payload | None = None
         self.inertia = inertia
+        self.contact_inertia = contact_inertia
         self._measured = robot.model.createData()  # kinematics of the measured joints
         self.estimator = estimator or ContactEstimator(dt, ContactRLS(dt), NormalEstimator(dt))
         self.tilt = tilt
@@ -163,6 +169,9 @@ class ControllerStack:
             self.tilt.reset()
         if self.inertia is not None:
             self.inertia.reset()
+        if self.contact_inertia is not None:
+            self.contact_inertia.reset()
+        self._contact_offset = 0.0  # the contact force less the controller's [N]
         self._sensed = self.robot.data  # the kinematics sense() read the tool from
         self._tip_prev: list[float] | None = None
         self.e_prev = 0.0
@@ -254,6 +263,11 @@ class ControllerStack:
             twist = None if dq is None else self._sensor_twist(q, dq)
             inertial = self.inertia.wrench(self.payload, sensor, twist)
             tool = tuple(w - i for w, i in zip(tool, inertial, strict=True))
+        elif self.contact_inertia is not None:  # for the contact's judgement only
+            dq = observation.dq
+            twist = None if dq is None else self._sensor_twist(q, dq)
+            inertial = self.contact_inertia.wrench(self.payload, sensor, twist)
+            self._contact_offset = -inertial[2]
         self._compensated = wrench - np.asarray(tool)
         return tip, tool[2] - wrench.item(2), wrench
 
@@ -354,7 +368,9 @@ class ControllerStack:
         sup, controller = self.supervisor, self.controller
         f_desired = T.force_desired[i]
         e = controller.step(f_desired, f)
-        if sup.contact(f, f_desired, controller.setpoint):
+        # the contact is judged without the tool's inertia (a held reading: as it is held)
+        f_contact = f if flags & SAFETY_HELD_READING else f + self._contact_offset
+        if sup.contact(f_contact, f_desired, controller.setpoint):
             controller.restart(f)  # touch-down: the contact builds along a ramp, not a step
         if sup.reapproach:
             flags |= SAFETY_REAPPROACH
