@@ -16,7 +16,12 @@ from fr5_admittance.plants.mujoco.measure import (
     measure_stiffness,
     tool_down_joints,
 )
-from fr5_admittance.plants.mujoco.model import MANUAL_MASSES, lag_gains, t63_ratio
+from fr5_admittance.plants.mujoco.model import (
+    MANUAL_MASSES,
+    contact_compliance,
+    lag_gains,
+    t63_ratio,
+)
 from fr5_admittance.robot import FR5_HOME, load_fr5
 from fr5_admittance.sim.sensor import ForceTorqueSensor
 from fr5_admittance.sim.servo import JointServo
@@ -280,9 +285,11 @@ def test_measured_stiffness_is_the_set_one(surface):
 
 
 def test_stiffness_along_the_normal_of_a_part_tilted_under_the_tool_is_the_set_one():
-    """The tip's spring along the tool is k cos^2(theta): along the normal the contact is k.
+    """The tip's spring along the tool is k_s cos^2(theta): along the normal the contact is k.
 
-    As the kinematic plant's spring contact; held at k it would be k / cos^2 (+3 % at 10 deg).
+    ``k_s = k / (1 - k c)``: the stiffness asked for with the contact's own compliance ``c``
+    taken off. As the kinematic plant's spring contact; held at k it would be k / cos^2 (+3 %
+    at 10 deg).
     """
     surface = InclinedPlane.from_angle(math.radians(10.0), T_world_part=part_at(0.25))
     plant = MujocoPlant(surface)
@@ -290,7 +297,64 @@ def test_stiffness_along_the_normal_of_a_part_tilted_under_the_tool_is_the_set_o
     assert result.expected == pytest.approx(K_E, rel=1e-6)
     assert result.stiffness == pytest.approx(K_E, rel=0.03)  # sphere vs point (+1.3 %)
     spring = plant.model.jnt_stiffness[plant.index.tip_joint]
-    assert spring == pytest.approx(K_E * math.cos(math.radians(10.0)) ** 2, rel=1e-3)
+    k_s = K_E / (1.0 - K_E * contact_compliance(plant.model, plant.index, plant.dt))
+    assert spring == pytest.approx(k_s * math.cos(math.radians(10.0)) ** 2, rel=1e-3)
+
+
+def test_the_tip_holds_the_misregistered_cylinder_when_the_tool_jitters():
+    """Shaken at the control rate, the sprung tip stays on the part: no drop and rebound.
+
+    ``freeform-misregistered``'s part (a cylinder of 0.3 m turned 5 degrees, the normal 11
+    degrees off the tool), pressed to 20 N with 8000 N/m, then the wrist commanded +-0.3 mrad
+    about its mean every tick (the orientation compliance's jitter on that scenario). A
+    massless spring's force would follow ``k`` times the tip's depth (it moves +-0.08 N
+    here); the sprung tip's force may differ from it by its own inertia, ``m_tip |a|`` with
+    ``a`` the tool tip's acceleration, and by nothing else. A contact that let the tip go for
+    one physics step read 0 N and then 44 N (measured before the contact's impedance was
+    made flat with a 5 ms time constant: 0 to 43.9 N, 23.8 N off the spring's).
+    """
+    k, mass = 8000.0, 0.05
+    T = part_at(0.15)
+    T[:3, 3] = (0.45, -0.1, 0.15)
+    turn = math.radians(5.0)
+    T[:3, :3] = [
+        [math.cos(turn), 0, math.sin(turn)],
+        [0, 1, 0],
+        [-math.sin(turn), 0, math.cos(turn)],
+    ]
+    surface = CylinderSection(0.3, (1.0, 0.0), True, T)
+    plant = MujocoPlant(
+        surface,
+        (-0.05, 0.05, -0.05, 0.05),
+        MujocoSettings(contact_stiffness=k, friction=0.2, tip_mass=mass),
+    )
+    p = surface.point_world(0.0, 0.03)
+    n = surface.normal_world(p)
+    top, bottom = p + [0.0, 0.0, 0.005], p - [0.0, 0.0, 0.0025 / n[2]]
+    plant.reset(tool_down_joints(plant, top))
+    for i in range(1, 201):
+        s = 0.5 - 0.5 * math.cos(math.pi * i / 200)
+        plant.step(tool_down_joints(plant, top + s * (bottom - top)))
+    q = tool_down_joints(plant, bottom)
+    for _ in range(100):
+        plant.step(q)
+    held = plant.truth.force_normal
+    assert held == pytest.approx(20.0, rel=0.02)
+    forces, springs, tips = [], [], []
+    for i in range(200):
+        jitter = np.zeros(6)
+        jitter[3:5] = 3e-4 if i % 2 else -3e-4
+        plant.step(q + jitter)
+        truth = plant.truth
+        forces.append(truth.force_normal)
+        springs.append(-k * surface.signed_distance(np.array(truth.p_tip)))
+        tips.append(truth.p_tip)
+    forces, springs = np.array(forces), np.array(springs)
+    acceleration = np.diff(np.array(tips), 2, axis=0) / plant.dt**2
+    inertia = mass * float(np.linalg.norm(acceleration, axis=1).max())  # measured: 3.9 N
+    assert np.ptp(springs) < 0.5  # the jitter barely moves a massless spring (0.16 N)
+    assert forces.min() > 0.5 * held  # measured: 17.4 N
+    assert np.abs(forces - springs).max() < inertia  # measured: 3.1 N
 
 
 def test_height_fields_are_the_surface():

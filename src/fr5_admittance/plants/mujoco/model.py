@@ -38,6 +38,8 @@ __all__ = [
     "MANUAL_MASSES",
     "ModelIndex",
     "build_model",
+    "contact_compliance",
+    "contact_timeconst",
     "patch_pose",
     "lag_gains",
     "t63_ratio",
@@ -62,9 +64,18 @@ FLANGE_OFFSET = 0.100
 DEFAULT_ARMATURE = (0.4, 0.4, 0.4, 0.1, 0.1, 0.1)
 #: The joint loop's second (fast) pole sits this many times faster than the slow one.
 FAST_POLE_RATIO = 10.0
-#: The tip-part contact: stiff (near-rigid impedance), so the tip's spring is the compliance.
-CONTACT_TIMECONST = 0.002  # [s], raised to 2 physics steps if the timestep is longer
-CONTACT_SOLIMP = (0.99, 0.999, 0.0005, 0.5, 2.0)
+#: The tip-part contact: stiff, so the tip's spring is most of the contact compliance; what
+#: the contact itself yields (:func:`contact_compliance`) the plant takes off the spring. Its
+#: impedance is flat (the same at any penetration: a linear compliance) and its time constant
+#: 5 ms: at 2 ms (MuJoCo's shortest, two 1 ms steps) and an impedance of 0.99..0.999 the
+#: contact held 20 N with 4..16 um of penetration, and the 50 g tip, shaken by the tool's
+#: jitter at the control rate (the wrist at +-0.3 mrad per tick, tool tilted 11 degrees to the
+#: normal: a massless spring's force moves +-0.08 N), let go for one physics step and came
+#: back at twice the force (measured: 0 and 43.9 N; on ``freeform-misregistered``, TD+AAC,
+#: 162 such steps, true peak 45.3 N).
+CONTACT_TIMECONST = 0.005  # [s], raised to 2 physics steps if the timestep is longer
+CONTACT_IMPEDANCE = 0.99  # [-] MuJoCo's solimp d, flat
+CONTACT_SOLIMP = (CONTACT_IMPEDANCE, CONTACT_IMPEDANCE, 0.0005, 0.5, 2.0)
 PART_THICKNESS = 0.04  # [m] the box under the surface
 PATCH_HALF_SIZE = 0.02  # [m] half the side of the contact patch of curved parts
 TIP_TRAVEL = 0.05  # [m] how far the sprung tip can be pushed into the tool
@@ -357,6 +368,25 @@ def patch_pose(surface: Surface, centre: tuple[float, float, float]) -> tuple[tu
     return (x - d * nx, y - d * ny, z - d * nz), (w * scale, -ny * scale, nx * scale, 0.0)
 
 
+def contact_timeconst(timestep: float) -> float:
+    """The tip-part contact's time constant [s] (MuJoCo's ``solref``) at ``timestep`` [s]."""
+    return max(CONTACT_TIMECONST, 2.0 * timestep)
+
+
+def contact_compliance(model: mujoco.MjModel, index: ModelIndex, timestep: float) -> float:
+    """The compliance [m/N] of the tip-part contact itself, along its normal.
+
+    MuJoCo's soft contact (``solref = (tc, 1)``, a flat impedance ``d``) settles where its
+    reference acceleration ``-k d r`` (``k = 1 / (d tc)^2``) balances the regulariser
+    ``R = (1 - d) / d * A0`` times the force (``A0``: the tip body's ``invweight0``, MuJoCo's
+    constant approximation of the contact's inverse mass; the patch is a mocap body, 0):
+    ``r = (1 - d) A0 tc^2 f``. The plant sets the tip's spring so that spring and contact in
+    series are the stiffness asked for.
+    """
+    tc, d = contact_timeconst(timestep), CONTACT_IMPEDANCE
+    return (1.0 - d) * float(model.body_invweight0[index.tip_body, 0]) * tc * tc
+
+
 def build_model(
     urdf: str,
     *,
@@ -407,7 +437,7 @@ def build_model(
     pair.geomname2 = "part_geom"
     pair.condim = 1  # frictionless: the plant applies Coulomb friction itself (see there)
     solref = np.zeros(np.shape(pair.solref))
-    solref[:2] = (max(CONTACT_TIMECONST, 2.0 * timestep), 1.0)
+    solref[:2] = (contact_timeconst(timestep), 1.0)
     pair.solref = solref
     pair.solimp = np.array(CONTACT_SOLIMP)
     try:

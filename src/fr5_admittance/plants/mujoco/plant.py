@@ -104,6 +104,7 @@ from .model import (
     DEFAULT_ARMATURE,
     TIP_TRAVEL,
     build_model,
+    contact_compliance,
     lag_gains,
     patch_pose,
 )
@@ -129,6 +130,9 @@ STIFF_TAU = 0.002
 #: Below this cos^2 of the tool's angle to the surface normal the tip's spring is not scaled
 #: (a tool lying along the surface: no pressing along its axis to speak of).
 MIN_COS_SQUARED = 1e-6
+#: The largest share of the contact's compliance the plant takes off the tip's spring: the
+#: stiffness asked for at most this times the stiffness of the tip-part contact itself.
+MAX_CONTACT_SHARE = 0.5
 SPRING_STEP_LIMIT = 0.5  # [-] largest omega * h of the sprung tip (MuJoCo's springs: explicit)
 DAMPER_STEP_LIMIT = 2.0  # [-] largest b * h / m of the sprung tip against the stiff contact
 ABSOLUTE_DT_TOLERANCE = 1e-9  # [s] timestep * substeps must equal dt to this
@@ -340,6 +344,14 @@ class MujocoPlant:
             damping=settings.contact_damping,
         )
         self.data = mujoco.MjData(self.model)
+        #: the contact's own compliance [m/N] (:func:`~.model.contact_compliance`)
+        self._compliance = contact_compliance(self.model, self.index, settings.timestep)
+        if k0 * self._compliance > MAX_CONTACT_SHARE:
+            raise UnstableSettings(
+                f"a contact stiffness of {k0:g} N/m is more than {MAX_CONTACT_SHARE:g} of what "
+                f"the tip-part contact itself is ({1.0 / self._compliance:.3g} N/m): raise "
+                "tip_mass or lower contact_stiffness"
+            )
         if sensor is None:
             sensor = ForceTorqueSensor(
                 settings.dt,
@@ -655,13 +667,16 @@ class MujocoPlant:
         self._bias[: len(ARM_JOINTS), 2] = -self.kv
 
     def _set_stiffness(self, t: float, p_tip: np.ndarray) -> None:
-        """Set the tip's spring for the coming period: ``k(t, p_tip) cos^2(theta)``.
+        """Set the tip's spring for the coming period: ``k_s(t, p_tip) cos^2(theta)``.
 
         ``theta`` is the angle between the tool axis and the real surface's normal nearest
-        the tip: the contact is then ``k`` stiff along that normal (see the module doc). The
-        damper is scaled alike.
+        the tip; ``k_s = k / (1 - k c)`` is the stiffness ``k`` asked for with the contact's
+        own compliance ``c`` (:func:`~.model.contact_compliance`) taken off: spring and
+        contact in series are then ``k`` stiff along that normal (see the module doc). The
+        damper is scaled like the spring.
         """
         k = float(self._stiffness(t, p_tip)) if self._varying else self._k0
+        k /= 1.0 - min(k * self._compliance, MAX_CONTACT_SHARE)
         x, y, z = p_tip.tolist()
         _, nx, ny, nz = self.surface.distance_normal_xyz(x, y, z)
         R = self._tip_R
@@ -742,9 +757,11 @@ class MujocoPlant:
         normal = fx * nx + fy * ny + fz * nz
         _, _, zx, _, _, zy, _, _, zz = self._tip_R.tolist()
         along_tool = -float(fx * zx + fy * zy + fz * zz)
-        # the spring acts along the tool z: along a normal at angle theta it is k / cos^2
+        # the spring acts along the tool z: along a normal at angle theta it is k / cos^2, in
+        # series with the contact's own compliance
         cos = nx * zx + ny * zy + nz * zz
-        k = self._k / (cos * cos) if normal > 0.0 and cos * cos > 1e-6 else 0.0
+        in_contact = normal > 0.0 and cos * cos > 1e-6
+        k = 1.0 / (cos * cos / self._k + self._compliance) if in_contact else 0.0
         return Truth((fx, fy, fz), max(0.0, normal), along_tool, k, (x, y, z))
 
 
