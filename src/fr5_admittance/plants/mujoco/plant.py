@@ -35,9 +35,13 @@ What is simulated (the model is built by :mod:`.model`):
   and damping ``contact_damping`` [N s/m], resting on a stop in the air, carrying a sphere of
   ``tip_radius`` whose lowest point is the tip. Together they have the inertia of sensor disk
   + spindle + pad (:class:`~fr5_admittance.robot.tool.PolishingTool`). The tip-part contact
-  is near-rigid, so the spring is the contact compliance. A spring ``s`` along the tool axis
+  is stiff (a flat impedance, a 5 ms time constant: :data:`~.model.CONTACT_TIMECONST`), so
+  the spring is most of the contact compliance; the contact's own, ``c`` [m/N]
+  (:func:`~.model.contact_compliance`), is taken off it: the spring is ``k / (1 - k c)``,
+  the two in series ``k``. A stiffer, 2 ms contact let the 50 g tip go for single physics
+  steps when the tool jittered at the control rate. A spring ``s`` along the tool axis
   under a surface whose normal is at ``theta`` to it is ``s / cos^2(theta)`` stiff along the
-  normal; each period the spring (and its damper) is set to ``k cos^2(theta)`` of the real
+  normal; each period the spring (and its damper) is set to ``k_s cos^2(theta)`` of the real
   surface under the tip, so that the contact is ``k`` [N/m] stiff along the surface's normal,
   as the kinematic plant's spring contact is (``Truth.stiffness``: ``k``). With the spring
   held at ``k`` the two plants' contacts differ on a tilted surface (measured on
@@ -673,7 +677,7 @@ class MujocoPlant:
         the tip; ``k_s = k / (1 - k c)`` is the stiffness ``k`` asked for with the contact's
         own compliance ``c`` (:func:`~.model.contact_compliance`) taken off: spring and
         contact in series are then ``k`` stiff along that normal (see the module doc). The
-        damper is scaled like the spring.
+        damper is scaled by the same cos^2.
         """
         k = float(self._stiffness(t, p_tip)) if self._varying else self._k0
         k /= 1.0 - min(k * self._compliance, MAX_CONTACT_SHARE)
