@@ -86,6 +86,30 @@ def test_a_tip_too_light_for_the_timestep_is_refused():
         MujocoPlant(plane(), settings=MujocoSettings(tip_mass=0.001))
 
 
+@pytest.mark.parametrize(
+    "sets, named",
+    [
+        # the tip is the pad's far end: 0.5 kg of the 1.2 kg tool leaves no physical rest
+        (["mujoco.tip_mass=0.5"], ("mujoco.tip_mass = 0.5 is not allowed", "< 0.39")),
+        # a stiff part rings the light tip at the 1 ms step
+        (["env.stiffness=100000"], ("mujoco.tip_mass", "mujoco.timestep")),
+    ],
+)
+def test_tip_settings_the_plant_cannot_build_are_refused_naming_the_setting(
+    tmp_path, capsys, sets, named
+):
+    from fr5_admittance.cli import main
+
+    argv = ["polish", "--scenario", "fr5-experiment", "--plant", "mujoco"]
+    for value in sets:
+        argv += ["--set", value]
+    code = main([*argv, "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and err[0].startswith("error: "), err
+    assert all(part in err[0] for part in named), err[0]
+    assert not (tmp_path / "out").exists()
+
+
 def test_gain_rule_places_the_slow_pole_at_tau():
     # continuous two-pole check of the rule: 63 % at tau_d = h / (1 - exp(-h / tau))
     tau, h, inertia = 0.01, 1e-4, np.array([2.0])

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import importlib
 import math
+import re
 from collections.abc import Mapping
 from typing import Any
 
 from ..._checks import count
 from ...config import allows, setting
-from ...errors import ConfigError, InvalidParameter
+from ...errors import ConfigError, InvalidParameter, UnstableSettings
 from ...settings import range_check
 from ..registry import register_plant
 
@@ -164,6 +165,8 @@ def build_plant(settings: Mapping[str, Any], robot, workpiece):
         if key is None:
             raise
         raise InvalidParameter(key, error.value, error.allowed, error.hint) from None
+    except UnstableSettings as error:  # the plant names its arguments: say the settings
+        raise UnstableSettings(_ARGUMENT.sub(lambda m: _KEYS[m.group(0)], str(error))) from None
     plant.metadata["stiffness_measured_N_per_m"] = _press_test(plant, workpiece)
     return plant
 
@@ -182,6 +185,7 @@ _KEYS = {
     "tip_radius": "mujoco.tip_radius",
     "tip_mass": "mujoco.tip_mass",
 }
+_ARGUMENT = re.compile(r"\b(" + "|".join(sorted(_KEYS, key=len, reverse=True)) + r")\b")
 
 
 def plant_options(settings: Mapping[str, Any], workpiece):

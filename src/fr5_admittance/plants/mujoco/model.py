@@ -191,6 +191,17 @@ def _scale_link_masses(spec: mujoco.MjSpec) -> None:
         body.inertia = np.asarray(body.inertia, dtype=float) * ratio
 
 
+def _is_body(inertia: pin.Inertia) -> bool:
+    """Whether ``inertia`` is a body's: positive mass, principal moments that MuJoCo takes."""
+    if abs(inertia.mass) <= 1e-9:
+        return True  # nothing left: the tip is the whole tool (a tiny body stands in)
+    if inertia.mass < 0.0:
+        return False
+    moments = np.linalg.eigvalsh(np.array(inertia.inertia))
+    a, b, c = sorted(moments)
+    return a > 0.0 and a + b >= c
+
+
 def _add_tool(
     spec: mujoco.MjSpec,
     tool: PolishingTool,
@@ -211,10 +222,27 @@ def _add_tool(
     """
     inertia = tool.inertia()
     z_tip = tool.offset - tip_radius
-    tip_inertia = pin.Inertia(
-        tip_mass, np.array([0.0, 0.0, z_tip]), np.eye(3) * 0.4 * tip_mass * tip_radius**2
-    )
-    rigid_inertia = inertia - tip_inertia
+
+    def rest_without(mass: float) -> pin.Inertia:
+        tip = pin.Inertia(mass, np.array([0.0, 0.0, z_tip]), np.eye(3) * 0.4 * mass * tip_radius**2)
+        return inertia - tip
+
+    if not _is_body(rest_without(tip_mass)):
+        low, high = 0.0, tip_mass  # the largest tip the rest of the tool can give up
+        for _ in range(40):
+            low, high = (
+                ((low + high) / 2, high)
+                if _is_body(rest_without((low + high) / 2))
+                else (low, (low + high) / 2)
+            )
+        raise InvalidParameter(
+            "tip_mass",
+            tip_mass,
+            f"< {low:.3g} [kg]",
+            f"the tip is part of the {tool.mass:g} kg tool (robot.tool_mass) at its far end: "
+            "a heavier one leaves the rest of the tool no physical inertia",
+        )
+    rigid_inertia = rest_without(tip_mass)
     body = _body(spec, ARM_BODIES[-1]).add_body()
     body.name = "tool"
     body.pos = [0.0, 0.0, FLANGE_OFFSET]
