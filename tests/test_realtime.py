@@ -7,6 +7,8 @@ purpose.
 
 from __future__ import annotations
 
+import os
+import signal
 import time
 
 import numpy as np
@@ -90,6 +92,32 @@ def test_commands_go_out_at_their_deadlines_and_late_ones_at_once():
     assert summary["ticks"] == 4 and summary["missed"] == 3 and summary["over_one_period"] == 1
     assert summary["late_max_ms"] == pytest.approx(9.0)
     assert summary["met_fraction"] == pytest.approx(0.25)
+
+
+class InterruptedPlant(StillPlant):
+    """A plant whose user presses Ctrl-C while its ``n``-th command is on its way."""
+
+    def __init__(self, n: int) -> None:
+        super().__init__()
+        self.n = n
+
+    def step(self, q_cmd):
+        if self.steps + 1 == self.n:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.01)  # the signal arrives while the command is out
+        return super().step(q_cmd)
+
+
+def test_a_ctrl_c_during_a_command_waits_for_its_answer_so_every_timed_tick_was_sent():
+    plant = InterruptedPlant(3)
+    paced = PacedPlant(plant, 0.001, 1.0, lambda late: None)
+    paced.reset(np.zeros(6))
+    with pytest.raises(KeyboardInterrupt):
+        for _ in range(5):
+            paced.step(np.zeros(6))
+    # the third command was answered before the interrupt was raised, and counted
+    assert plant.steps == 3 and paced.timing.summary()["ticks"] == 3
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def test_wake_up_jitter_below_the_tolerance_is_not_a_miss():

@@ -7,6 +7,7 @@ so the CLI must reject it before building a robot: exit code 2, one ``error:`` l
 from __future__ import annotations
 
 import math
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -58,11 +59,25 @@ wrong_type = st.builds(
     st.sampled_from([s for s in SETTINGS if s.kind == "str"]),
     st.sampled_from([1, 2.5, True]),
 )
-bad_number = st.builds(
-    lambda s, value: (s.key, _toml(value)),
-    st.sampled_from(NUMERIC),
-    st.sampled_from([-1.0, -1e9, float("nan"), float("inf"), float("-inf")]),
-)
+
+
+def _rejects(s, value) -> bool:
+    try:
+        s.check(s.key, value)
+    except ValueError:
+        return True
+    return False
+
+
+# -1.0 is inside some ranges (a surface offset, a tilt, the force sign): only values outside
+# the setting's own stated range count as bad; non-finite numbers are bad everywhere
+OUT_OF_RANGE = [
+    (s, value)
+    for s in NUMERIC
+    for value in (-1.0, -1e9, float("nan"), float("inf"), float("-inf"))
+    if _rejects(s, value)
+]
+bad_number = st.sampled_from(OUT_OF_RANGE).map(lambda sv: (sv[0].key, _toml(sv[1])))
 bad_choice = st.builds(
     lambda s, value: (s.key, _toml(value)),
     st.sampled_from(CHOICES),
@@ -92,7 +107,8 @@ def test_bad_scenarios_exit_2_with_one_message(
     # dotted keys in a TOML file are tables; a key repeated with a table clash is bad input too
     path = tmp_path / "fuzz.toml"
     path.write_text("\n".join(lines) + "\n")
-    argv = ["polish", "--scenario", str(path), "--json", "--out", str(tmp_path / "out")]
+    out = Path(tempfile.mkdtemp(dir=tmp_path)) / "out"  # one per example: none sees another's
+    argv = ["polish", "--scenario", str(path), "--json", "--out", str(out)]
     for key, value in sets:
         argv += ["--set", f"{key}={value}"]
     code = main(argv)
@@ -101,7 +117,7 @@ def test_bad_scenarios_exit_2_with_one_message(
     err = captured.err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: "), err
     assert captured.out == ""
-    assert not (tmp_path / "out").exists()
+    assert not out.exists()
 
 
 # --- file-level faults and contradictory settings ------------------------------------------
@@ -203,7 +219,8 @@ CONTRADICTIONS = [
     st.floats(1e-12, 1e-3).map(lambda m: [f"controller.m={m}"]),
     st.floats(0.2, 100.0).map(lambda dt: [f"sim.dt={dt}"]),
     st.floats(0.09, 0.99).map(lambda s: [f"controller.sigma={s}"]),  # bound: 0.08
-    st.floats(1e4, 1e9).map(lambda d: [f"path.dwell={d}"]),
+    # 1e5 s of dwell at 8 ms logs ~16 GB (refused over 4 GB); 1e4 s (~1.6 GB) is a run
+    st.floats(1e5, 1e9).map(lambda d: [f"path.dwell={d}"]),
     st.integers(-(2**40), -1).map(lambda seed: [f"sim.seed={seed}"]),
     st.just(['servo.kind="lag"', "servo.tau=0"]),
     st.just(['surface.kind="cylinder"', 'surface.deviation="slope"']),

@@ -109,10 +109,18 @@ class DeferredInterrupt:
 
     def __init__(self) -> None:
         self.pending = False
+        self._signal: int | None = None
         self._previous: dict[int, object] = {}
 
     def _handler(self, signum, frame) -> None:
         self.pending = True
+        self._signal = signum
+
+    def deliver(self) -> None:
+        """After the block: hand a held signal to the handler it was held from."""
+        if self._signal is not None:
+            number, self._signal, self.pending = self._signal, None, False
+            signal.raise_signal(number)
 
     def __enter__(self) -> DeferredInterrupt:
         if threading.current_thread() is threading.main_thread():

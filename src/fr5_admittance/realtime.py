@@ -30,6 +30,10 @@ which it let the run start near the planned ones; if it zeroed its F/T sensor th
 plant's) runs before the timed run, unpaced; a robot's payload is stored, never identified by
 moving it here.
 
+A Ctrl-C (or SIGTERM) while a command goes to the plant and its reading comes back is held
+until the plant has answered (at most its time-out), so the ticks counted are exactly the
+commands the plant was sent.
+
 Whatever ends the run (its end, an abort, a plant fault, Ctrl-C, an error), the plant is
 closed (the FR5 driver ends its servo stream there), and :attr:`RealtimeRunner.timing`
 summarises the ticks (:meth:`TickTiming.summary`, the ``realtime`` key of ``polish --json``).
@@ -49,6 +53,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._output import DeferredInterrupt
 from .analysis.run_metrics import DEFAULT_STEADY_WINDOW
 from .errors import Fr5AdmittanceError
 from .plants.plant import Observation, Plant, PlantFault
@@ -231,8 +236,13 @@ class PacedPlant:
             timing.overruns += 1
         sent = clock()
         late = sent - deadline
-        timing.late.append(late)
-        observation = self.plant.step(q_cmd)
+        # a Ctrl-C between timing the command and the plant's answer waits for the answer
+        # (at most the plant's time-out): a command timed is a command sent, and the other
+        # way round
+        with DeferredInterrupt() as held:
+            timing.late.append(late)
+            observation = self.plant.step(q_cmd)
+        held.deliver()
         self._observed = clock()
         timing.io.append(self._observed - sent)
         self._deadline = self._next_deadline(deadline, sent)
