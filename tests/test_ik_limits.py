@@ -21,7 +21,7 @@ from fr5_admittance.ik import (
     solve_ik,
     velocity_bounds,
 )
-from fr5_admittance.ik.problem import intersect
+from fr5_admittance.ik.problem import UNBOUNDED_VELOCITY, intersect
 from fr5_admittance.robot import load_robot
 
 DT = 0.008  # [s]
@@ -86,6 +86,36 @@ def test_written_box_is_the_box_made_finite(robot, joints):
             np.testing.assert_array_equal(lower, np.maximum(box.lower, -1e6))
             np.testing.assert_array_equal(upper, np.minimum(box.upper, 1e6))
     assert not Limit(robot).write_bounds(robot, DT, lower, upper, 1e6)  # no box: nothing
+
+
+@pytest.mark.parametrize("joints", [None, ["j1", "j3", "j6"]])
+def test_a_constant_box_folded_into_the_first_is_the_plain_intersection(robot, joints):
+    """The velocity box the IK folds into the position box's writer: the same numbers.
+
+    Checked against the boxes intersected one after the other, from inside the limits,
+    outside them (the outward side 0) and at a NaN configuration (NaN kept, as NumPy's).
+    """
+    rng = np.random.default_rng(5)
+    names = None if joints is None else [robot.joint_names[int(j[1]) - 1] for j in joints]
+    position = ConfigurationLimit(robot, 0.01, joints=names)
+    velocity = VelocityLimit(robot, 0.3, names)
+    ik = DiffIK(robot, [PostureTask(1.0, robot.home)], [position, velocity], DT, solver="daqp")
+    assert ik._within is velocity.bounds(robot, DT)  # folded: one box written, not two
+    outside = robot.limits.upper + 0.05
+    for q in [*(robot.random_configuration(rng) for _ in range(5)), outside]:
+        robot.update(q)
+        problem = ik.problem(assemble=True)
+        first, second = position.bounds(robot, DT), velocity.bounds(robot, DT)
+        lower = np.maximum(np.maximum(first.lower, -UNBOUNDED_VELOCITY), second.lower)
+        upper = np.minimum(np.minimum(first.upper, UNBOUNDED_VELOCITY), second.upper)
+        np.testing.assert_array_equal(problem.lb, lower)
+        np.testing.assert_array_equal(problem.ub, upper)
+    lower, upper = np.zeros(robot.nv), np.zeros(robot.nv)
+    q = robot.q.copy()
+    q[0] = np.nan
+    robot.q[:] = q
+    position.write_bounds(robot, DT, lower, upper, 1e6, velocity.bounds(robot, DT))
+    assert np.isnan(lower[0]) == np.isnan(upper[0]) == (joints is None or "j1" in joints)
 
 
 @pytest.mark.parametrize("solver", ["daqp", "osqp"])

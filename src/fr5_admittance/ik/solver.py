@@ -25,7 +25,7 @@ from .limits import Limit
 from .problem import UNBOUNDED_VELOCITY, intersect, one_sided_rows, ordered
 from .settings import DEFAULT_SOLVER, VIOLATION_TOLERANCE
 from .tasks import Task
-from .types import ObjectiveSum
+from .types import Bounds, ObjectiveSum
 
 __all__ = ["DiffIK", "IKResult", "build_ik"]
 
@@ -86,11 +86,24 @@ class DiffIK:
         nv = robot.nv
         self._box_limits = ordered(self.limits)
         # two boxes that both contain v = 0 always overlap: intersect them with a plain
-        # max/min (the same numbers as intersect(), half the work)
+        # max/min (the same numbers as intersect(), half the work); a constant such box (the
+        # velocity limit's) goes, once, into the box the first limit writes, if that one
+        # always writes one that admits rest too (the same max/min, in the first's writer)
         self._box_plan = []
+        self._within: Bounds | None = None
         resting = True
         for limit in self._box_limits:
             resting = resting and limit.admits_rest
+            first = self._box_plan[0][0] if self._box_plan else None
+            if resting and first is not None and first.always_boxed and limit.constant_box:
+                box = limit.bounds(robot, self.dt)
+                if self._within is not None:
+                    box = Bounds(
+                        np.maximum(self._within.lower, box.lower),
+                        np.minimum(self._within.upper, box.upper),
+                    )
+                self._within = box
+                continue
             self._box_plan.append((limit, resting))
         self._row_limits = [limit for limit in self.limits if limit.constraint_rows > 0]
         m = sum(limit.constraint_rows for limit in self._row_limits)
@@ -157,11 +170,15 @@ class DiffIK:
         for task in self.tasks:
             task.add_to(robot, dt, total)
         total.materialise()
-        lower, upper = self._lower, self._upper
+        lower, upper, within = self._lower, self._upper, self._within
         fresh = True
         for limit, resting in self._box_plan:
             if fresh:  # the first box, made finite, starts the intersection
-                fresh = not limit.write_bounds(robot, dt, lower, upper, UNBOUNDED_VELOCITY)
+                if within is None:
+                    fresh = not limit.write_bounds(robot, dt, lower, upper, UNBOUNDED_VELOCITY)
+                else:  # the first limit always writes a box
+                    limit.write_bounds(robot, dt, lower, upper, UNBOUNDED_VELOCITY, within)
+                    fresh = False
                 continue
             box = limit.bounds(robot, dt)
             if box is None:

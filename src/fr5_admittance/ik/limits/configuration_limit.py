@@ -33,7 +33,7 @@ class ConfigurationLimit(JointLimit):
         joints: names of the limited joints; all when ``None``.
     """
 
-    admits_rest = True
+    admits_rest = always_boxed = True
 
     def __init__(
         self,
@@ -53,6 +53,7 @@ class ConfigurationLimit(JointLimit):
         self.upper = robot.limits.upper[self.indices] - self.margin
         n = self.indices.size
         self._dt = self._scale = 0.0
+        self._within: Bounds | None = None
         self._lower_out, self._upper_out = np.zeros(n), np.zeros(n)
         bad = np.flatnonzero(self.lower >= self.upper)
         if bad.size:
@@ -68,27 +69,51 @@ class ConfigurationLimit(JointLimit):
         self._write(robot.q if self._all else robot.q[self.indices], dt, lower, upper)
         return self._box(lower, upper)
 
-    def write_bounds(self, robot, dt, lower, upper, unbounded) -> bool:
+    def write_bounds(self, robot, dt, lower, upper, unbounded, within=None) -> bool:
         """Write :meth:`bounds` into the IK's arrays: directly when every joint is limited."""
         if not self._all:  # some joints unlimited: expand and make finite (the base class)
-            return super().write_bounds(robot, dt, lower, upper, unbounded)
-        self._write(robot.q, dt, lower, upper)
+            return super().write_bounds(robot, dt, lower, upper, unbounded, within)
+        self._write(robot.q, dt, lower, upper, within)
         return True
 
-    def _write(self, q: np.ndarray, dt: float, lower: np.ndarray, upper: np.ndarray) -> None:
+    def _write(
+        self,
+        q: np.ndarray,
+        dt: float,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        within: Bounds | None = None,
+    ) -> None:
         if dt != self._dt:  # gain / dt times the limits, kept for the period in use
             scale = self.gain / dt
             self._dt, self._scale = dt, scale
             self._scaled_lower = (scale * self.lower).tolist()
             self._scaled_upper = (scale * self.upper).tolist()
-        # on Python floats (the same products and differences as NumPy's, so the same
-        # bounds): for a few joints this costs a third less than five NumPy calls
+        # on Python floats (the same products, differences, max and min as NumPy's, so the
+        # same bounds): for a few joints this costs less than the seven NumPy calls it stands
+        # for, the velocity box's two included
         scale, lows, highs = self._scale, [], []
-        joints = zip(self._scaled_lower, self._scaled_upper, q.tolist(), strict=True)
-        for low, high, value in joints:
-            scaled = scale * value
-            below, above = low - scaled, high - scaled
-            lows.append(0.0 if below >= 0.0 else below)  # a NaN stays, as in np.minimum
-            highs.append(0.0 if above <= 0.0 else above)
+        if within is None:
+            for low, high, value in zip(
+                self._scaled_lower, self._scaled_upper, q.tolist(), strict=True
+            ):
+                scaled = scale * value
+                below, above = low - scaled, high - scaled
+                lows.append(0.0 if below >= 0.0 else below)  # a NaN stays, as in np.minimum
+                highs.append(0.0 if above <= 0.0 else above)
+        else:
+            if within is not self._within:
+                self._within = within
+                self._within_lists = within.lower.tolist(), within.upper.tolist()
+            for low, high, value, floor, ceiling in zip(
+                self._scaled_lower, self._scaled_upper, q.tolist(), *self._within_lists, strict=True
+            ):
+                scaled = scale * value
+                below, above = low - scaled, high - scaled
+                # a NaN stays through both, as in np.minimum and np.maximum
+                below = 0.0 if below >= 0.0 else (floor if below < floor else below)
+                above = 0.0 if above <= 0.0 else (ceiling if above > ceiling else above)
+                lows.append(below)
+                highs.append(above)
         lower[:] = lows
         upper[:] = highs

@@ -61,10 +61,16 @@ class Limit:
         priority: boxes are intersected in increasing priority; earlier ones win.
         admits_rest: every box of this limit contains ``v = 0`` (safety limits): two such
             boxes always overlap, so the IK intersects them with a plain max/min.
+        always_boxed: :meth:`bounds` never returns ``None``.
+        constant_box: :meth:`bounds` returns the same box every period, whatever the
+            kinematics and ``dt``; the IK intersects such a box (if it admits rest) into the
+            first limit's once it knows it (see :meth:`write_bounds`).
     """
 
     priority: int = SAFETY_PRIORITY
     admits_rest: bool = False
+    always_boxed: bool = False
+    constant_box: bool = False
 
     def __init__(self, robot: RobotModel) -> None:
         self.nv = robot.nv
@@ -94,18 +100,25 @@ class Limit:
         lower: np.ndarray,
         upper: np.ndarray,
         unbounded: float,
+        within: Bounds | None = None,
     ) -> bool:
         """Write this limit's box into ``lower`` and ``upper`` (``nv``), made finite, in place.
 
         The IK starts its intersection of boxes with the first limit's this way. Returns
         False (and writes nothing) when the limit has no box; ``+-inf`` becomes
-        ``+-unbounded``. A limit may override it to skip the arrays of :meth:`bounds`.
+        ``+-unbounded``. ``within`` (given only to a limit that is :attr:`admits_rest` and
+        :attr:`always_boxed`): a constant box that admits rest too, intersected in with a
+        max/min (NaN propagating, as NumPy's). A limit may override it to skip the arrays of
+        :meth:`bounds`.
         """
         box = self.bounds(robot, dt)
         if box is None:
             return False
         np.maximum(box.lower, -unbounded, out=lower)
         np.minimum(box.upper, unbounded, out=upper)
+        if within is not None:
+            np.maximum(lower, within.lower, out=lower)
+            np.minimum(upper, within.upper, out=upper)
         return True
 
     def write_rows(

@@ -24,7 +24,7 @@ class VelocityLimit(JointLimit):
         velocity: per-joint (or scalar) velocity limit [rad/s] replacing the model's.
     """
 
-    admits_rest = True
+    admits_rest = always_boxed = constant_box = True
 
     def __init__(
         self,
