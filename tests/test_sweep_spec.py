@@ -241,3 +241,68 @@ def test_resume_of_a_folder_without_a_sweep_is_refused_before_anything_runs(tmp_
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--resume" in err[0] and str(out) in err[0], err
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("change", "expected"),
+    [
+        # refused at once, before a grid of 1e8 values or 2e9 replica seeds is built
+        (
+            {"axes": {"controller.sigma": {"log": [1e-3, 1.0], "n": 100_000_000}}},
+            "n = 100000000 is not allowed: expected an integer in [2, 1000000]",
+        ),
+        (
+            {"replicas": 2_000_000_000, "set": {"sensor.noise_std": 0.1}},
+            "replicas = 2000000000 is not allowed: expected an integer in [1, 1000000]",
+        ),
+    ],
+)
+def test_a_spec_far_past_the_run_limit_is_refused_at_once(change, expected):
+    import time
+
+    started = time.perf_counter()
+    assert expected in _error({**PAPER, **change})
+    assert time.perf_counter() - started < 10.0
+
+
+@pytest.mark.parametrize(
+    "option", [["--x", "controller.b"], ["--metric", "rms_N"], ["--figure", "map.png"]]
+)
+def test_a_plot_option_without_plot_is_refused_not_ignored(option, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["sweep", "aac-stability", "--dry-run", "--out", str(out), *option]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {option[0]} is only used with --plot")
+    assert not out.exists()
+
+
+def test_plot_of_a_folder_without_a_sweep_says_so(tmp_path, capsys):
+    assert main(["sweep", "--plot", str(tmp_path / "none")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "holds no sweep results" in err[0], err
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "results.parquet").write_text("not parquet")
+    assert main(["sweep", "--plot", str(tmp_path / "bad")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not a readable Parquet table" in err[0], err
+
+
+def test_plot_figure_into_a_path_under_a_file_is_refused(tmp_path, capsys):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    folder = tmp_path / "sweep"
+    folder.mkdir()
+    # the folder check comes before the figure is drawn: any readable table will do
+    pq.write_table(
+        pa.table({"run_id": ["a"], "run_index": [0], "controller.b": [1.0]}),
+        folder / "results.parquet",
+    )
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    argv = ["sweep", "--plot", str(folder), "--x", "controller.b", "--y", "controller.sigma"]
+    code = main([*argv, "--metric", "rms_N", "--figure", str(blocker / "map.png")])
+    captured = capsys.readouterr()
+    assert code == 2 and "Traceback" not in captured.err, captured
+    err = captured.err.strip().splitlines()
+    assert len(err) == 1 and "--figure folder" in err[0] and "is a file" in err[0], err

@@ -28,7 +28,7 @@ import json
 import sys
 from pathlib import Path
 
-from .._output import path_argument
+from .._output import check_file, path_argument
 from ..errors import ConfigError, Fr5AdmittanceError
 
 __all__ = ["DEFAULT_OUT", "register"]
@@ -39,16 +39,19 @@ DEFAULT_OUT = Path("results") / "sweep"
 
 def _plot(args: argparse.Namespace) -> int:
     from ..sweep.maps import MAP_METRICS, plot_map, write_maps
+    from ..sweep.table import read_results
 
     folder = Path(args.plot)
     if (args.x is None) != (args.y is None):
         raise ConfigError("--x and --y go together: give both, or neither for the first two axes")
+    read_results(folder)  # a missing folder or a damaged table, named before anything else
     if args.figure is not None:
         if args.metric is None:
             raise ConfigError("--figure draws one map: give its --metric")
         figure = Path(args.figure)
         if figure.suffix.lower() != ".png":
             raise ConfigError(f"--figure {str(figure)!r}: expected a .png file")
+        check_file(figure, "--figure", ".png")
         x, y = args.x, args.y
         if x is None:
             from ..sweep.maps import default_axes
@@ -85,6 +88,12 @@ def _main(args: argparse.Namespace) -> int:
         return _plot(args)
     if args.spec is None:
         raise ConfigError("expected a sweep spec (SPEC.toml), or --plot DIR")
+    for option in ("x", "y", "metric", "figure"):
+        if getattr(args, option) is not None:
+            raise ConfigError(
+                f"--{option} is only used with --plot DIR (it draws a map of a finished "
+                "sweep): drop it, or draw with --plot after the sweep"
+            )
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers {args.workers}: expected an integer >= 1")
     if args.workers is not None and args.scheduler is not None:

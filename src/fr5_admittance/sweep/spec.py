@@ -335,6 +335,11 @@ def _axis(origin: str, key: str, raw: Any, setting: Setting, design: str) -> Axi
         if n < 1:
             raise ConfigError(f"{where}: n = {n!r}: the axis is empty; expected an integer >= 2")
         raise ConfigError(f"{where}: n = 1: expected an integer >= 2 (use a list for one value)")
+    if n > MAX_RUNS:  # refused before the grid is built: 1e8 values would take minutes
+        raise ConfigError(
+            f"{where}: n = {n} is not allowed: expected an integer in [2, {MAX_RUNS}] (a sweep "
+            f"is at most {MAX_RUNS} runs); make the axis coarser"
+        )
     if scale == "log":
         grid = np.geomspace(low, high, n)
         grid[0], grid[-1] = low, high
@@ -436,6 +441,11 @@ def parse_spec(table: Mapping[str, Any], origin: str = "spec") -> Spec:
         samples = _integer(origin, "samples", samples, 1)
     seed = _integer(origin, "seed", table.get("seed", 0), 0, MAX_SEED)
     replicas = _integer(origin, "replicas", table.get("replicas", 1), 1)
+    if replicas > MAX_RUNS:  # refused before a seed per replica is made
+        raise ConfigError(
+            f"{origin}: replicas = {replicas} is not allowed: expected an integer in "
+            f"[1, {MAX_RUNS}] (a sweep is at most {MAX_RUNS} runs)"
+        )
     allow_unstable = table.get("allow_unstable", False)
     if not isinstance(allow_unstable, bool):
         raise ConfigError(
