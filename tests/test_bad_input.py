@@ -225,6 +225,21 @@ def test_replay_of_a_file_that_is_not_a_log(files, key, needles, capsys, tmp_pat
     _refused(["replay", str(files[key])], capsys, tmp_path, *needles)
 
 
+@pytest.mark.parametrize("name", ["array.npy", "array.npz"])
+def test_replay_of_a_saved_numpy_array_is_refused_not_a_traceback(name, capsys, tmp_path):
+    # np.load reads a .npy (whatever its name) as one array, not an archive
+    path = tmp_path / name
+    with path.open("wb") as handle:
+        np.save(handle, np.arange(3.0))
+    line = _refused(["replay", str(path)], capsys, tmp_path, name, "not an .npz archive")
+    assert "pickle" not in line
+
+
+def test_replay_of_text_does_not_talk_of_pickled_data(files, capsys, tmp_path):
+    line = _refused(["replay", str(files["plain"])], capsys, tmp_path, "not an .npz archive")
+    assert "pickle" not in line
+
+
 def test_replay_of_a_missing_log_names_the_path_given(capsys, tmp_path):
     _refused(["replay", "no/such/run"], capsys, tmp_path, "'no/such/run'", "does not exist")
 

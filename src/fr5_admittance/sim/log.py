@@ -389,6 +389,12 @@ def load_log(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         raise Fr5AdmittanceError(f"log file {given!r} is a directory: expected a log.npz file")
     if not path.is_file():
         raise Fr5AdmittanceError(f"log file {given!r} does not exist")
+    if path.stat().st_size and not zipfile.is_zipfile(path):
+        # np.load would read a .npy as one array, or call text "pickled data"
+        raise Fr5AdmittanceError(
+            f"log file {given!r} cannot be read: it is not an .npz archive (expected a log.npz "
+            "written by `fr5-admittance polish`)"
+        )
     try:
         with np.load(path, allow_pickle=False) as archive:
             channels = {k: archive[k] for k in archive.files if k != _META_KEY}
