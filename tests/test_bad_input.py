@@ -311,3 +311,37 @@ def test_a_truncated_zip_member_is_a_clear_error(real_log, capsys, tmp_path):
             data = source.read(info)
             target.writestr(info, data[: len(data) // 3] if info.filename == "t.npy" else data)
     _refused(["replay", str(broken)], capsys, tmp_path, "member.npz")
+
+
+@pytest.mark.parametrize(
+    ("argv", "block"),
+    [
+        (["paper", "--set", "sim.duration=0.5", "--set", "sim.steady_window=0.2"], "paper"),
+        (["experiment"], "paper-experiment"),
+        (["table"], "arm-table"),
+        (["compare", "--scenario", "paper-plane"], "league-paper-plane"),
+        (["validate"], "validate-table"),
+        (["settings"], "settings"),
+    ],
+)
+@pytest.mark.parametrize("readme", ["missing", "no_block"])
+def test_an_update_readme_that_cannot_be_updated_is_refused_before_running(
+    argv, block, readme, capsys, tmp_path
+):
+    # the runs (and paper's --figure) used to go ahead and be lost when the README failed
+    path = tmp_path / "README.md"
+    if readme == "no_block":
+        path.write_text("# a README without the block\n")
+    figure = tmp_path / "fig.png"
+    extra = ["--figure", str(figure)] if argv[0] == "paper" else []
+    line = _refused(
+        [*argv, "--update-readme", str(path), *extra],
+        capsys,
+        tmp_path,
+        str(path),
+        f"<!-- {block}:start -->",
+    )
+    assert ("cannot be read" if readme == "missing" else "exactly one") in line
+    assert not figure.exists()
+    if readme == "no_block":
+        assert path.read_text() == "# a README without the block\n"

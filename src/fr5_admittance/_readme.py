@@ -10,10 +10,17 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._output import path_argument
+from ._output import check_file, path_argument
 from .errors import ConfigError
 
-__all__ = ["add_update_readme_argument", "block_of", "markers", "update_block", "update_line"]
+__all__ = [
+    "add_update_readme_argument",
+    "block_of",
+    "check_readme",
+    "markers",
+    "update_block",
+    "update_line",
+]
 
 
 def markers(name: str) -> tuple[str, str]:
@@ -30,6 +37,39 @@ def block_of(text: str, name: str) -> str:
     return text[first : text.index(end, first) + len(end)]
 
 
+def _read_block(path: Path, name: str) -> tuple[str, int, int]:
+    """Return the README's text and where block ``name`` starts and ends (markers included)."""
+    start, end = markers(name)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise ConfigError(
+            f"README {str(path)!r} cannot be read: {reason}; expected a README holding one "
+            f"{start} ... {end} block"
+        ) from None
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"README {str(path)!r} cannot be read: {error}") from None
+    if text.count(start) != 1 or text.count(end) != 1:
+        raise ConfigError(f"README {str(path)!r} must hold exactly one {start} ... {end} block")
+    first, last = text.index(start), text.index(end) + len(end)
+    if last < first:
+        raise ConfigError(f"README {str(path)!r}: {end} comes before {start}")
+    return text, first, last
+
+
+def check_readme(readme: str | Path, name: str, what: str = "--update-readme") -> Path:
+    """Return ``readme`` if block ``name`` of it can be rewritten: before any work starts.
+
+    Raises:
+        ConfigError: the file cannot be written, cannot be read, or lacks exactly one pair of
+            the block's markers in order.
+    """
+    path = check_file(readme, what)
+    _read_block(path, name)
+    return path
+
+
 def update_block(readme: str | Path, name: str, block: str) -> bool:
     """Replace block ``name`` (markers included) of the file with ``block``; True if changed.
 
@@ -37,16 +77,7 @@ def update_block(readme: str | Path, name: str, block: str) -> bool:
         ConfigError: the file is missing, or lacks exactly one pair of the markers in order.
     """
     path = Path(readme)
-    start, end = markers(name)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise ConfigError(f"README {str(path)!r} cannot be read: {error}") from None
-    if text.count(start) != 1 or text.count(end) != 1:
-        raise ConfigError(f"README {str(path)!r} must hold exactly one {start} ... {end} block")
-    first, last = text.index(start), text.index(end) + len(end)
-    if last < first:
-        raise ConfigError(f"README {str(path)!r}: {end} comes before {start}")
+    text, first, last = _read_block(path, name)
     new = text[:first] + block + text[last:]
     if new == text:
         return False

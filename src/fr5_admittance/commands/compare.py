@@ -26,8 +26,14 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
-from .._output import check_file
-from .._readme import add_update_readme_argument, block_of, markers, update_block, update_line
+from .._readme import (
+    add_update_readme_argument,
+    block_of,
+    check_readme,
+    markers,
+    update_block,
+    update_line,
+)
 from ..config import scenario_names
 from ..errors import ConfigError, Fr5AdmittanceError
 from ..plants.registry import PLANTS
@@ -202,7 +208,7 @@ def run_compare(
 
 def _main(args: argparse.Namespace) -> int:
     if args.update_readme is not None:
-        check_file(args.update_readme, "--update-readme")
+        check_readme(args.update_readme, readme_block_name(args.scenario))
     if args.plant is not None:
         PLANTS.get(args.plant)  # refuses an unknown plant by name
     kinds = None

@@ -20,8 +20,7 @@ import json
 import sys
 import time
 
-from .._output import check_file
-from .._readme import add_update_readme_argument, update_line
+from .._readme import add_update_readme_argument, check_readme, update_line
 from ..errors import ConfigError
 from ..plants.registry import PLANTS
 
@@ -37,7 +36,9 @@ def _main(args: argparse.Namespace) -> int:
             raise ConfigError(
                 f"--update-readme writes the kinematic plant's numbers: drop --plant {args.plant}"
             )
-        check_file(args.update_readme, "--update-readme")
+        from ..paper.experiment import README_BLOCK
+
+        check_readme(args.update_readme, README_BLOCK)
     # every case's settings are checked before the first run
     for case in cases():
         load_scenario(case.scenario, None, case.overrides, args.plant)

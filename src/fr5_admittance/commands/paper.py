@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from .._output import check_file, check_folder, path_argument
-from .._readme import add_update_readme_argument, update_line
+from .._readme import add_update_readme_argument, check_readme, update_line
 from ..errors import ConfigError
 from ..paper.settings import PAPER_SCHEMA, load_settings
 from ..sim.resources import check_estimate
@@ -111,7 +111,9 @@ def _reproduce(args: argparse.Namespace) -> int:
     check_estimate(estimate_run(settings), args.force)
     check_folder(args.out)
     if args.update_readme is not None:
-        check_file(args.update_readme, "--update-readme")
+        from ..paper.report import README_BLOCK
+
+        check_readme(args.update_readme, README_BLOCK)
         check_file(args.figure, "--figure", ".png")
 
     def progress(line: str) -> None:

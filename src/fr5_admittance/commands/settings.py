@@ -14,8 +14,14 @@ import json
 import sys
 from typing import Any
 
-from .._output import check_file
-from .._readme import add_update_readme_argument, block_of, markers, update_block, update_line
+from .._readme import (
+    add_update_readme_argument,
+    block_of,
+    check_readme,
+    markers,
+    update_block,
+    update_line,
+)
 
 __all__ = ["README_BLOCK", "readme_block", "readme_block_of", "register", "rows", "table"]
 
@@ -85,7 +91,7 @@ def readme_block_of(text: str) -> str:
 
 def _main(args: argparse.Namespace) -> int:
     if args.update_readme is not None:
-        check_file(args.update_readme, "--update-readme")
+        check_readme(args.update_readme, README_BLOCK)
     listing = rows()
     if args.update_readme is not None:
         changed = update_block(args.update_readme, README_BLOCK, readme_block(listing))

@@ -16,8 +16,14 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from .._output import check_file
-from .._readme import add_update_readme_argument, block_of, markers, update_block, update_line
+from .._readme import (
+    add_update_readme_argument,
+    block_of,
+    check_readme,
+    markers,
+    update_block,
+    update_line,
+)
 from ..config import scenario_names
 
 __all__ = [
@@ -98,7 +104,7 @@ def run_table(say: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
 
 def _main(args: argparse.Namespace) -> int:
     if args.update_readme is not None:
-        check_file(args.update_readme, "--update-readme")
+        check_readme(args.update_readme, README_BLOCK)
     summaries = run_table(lambda line: print(line, file=sys.stderr))
     if args.update_readme is not None:
         changed = update_block(args.update_readme, README_BLOCK, readme_block(summaries))

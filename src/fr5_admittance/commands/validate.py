@@ -27,8 +27,14 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from .._output import check_file
-from .._readme import add_update_readme_argument, block_of, markers, update_block, update_line
+from .._readme import (
+    add_update_readme_argument,
+    block_of,
+    check_readme,
+    markers,
+    update_block,
+    update_line,
+)
 from ..config import scenario_names
 from ..control.registry import controller_kinds
 from ..errors import ConfigError, Fr5AdmittanceError
@@ -251,7 +257,7 @@ def _main(args: argparse.Namespace) -> int:
     _check_choices(args.controller, controller_kinds(), "--controller", "a registered controller")
     _check_choices(args.plant, PLANTS.names(), "--plant", "a registered plant")
     if args.update_readme is not None:
-        check_file(args.update_readme, "--update-readme")
+        check_readme(args.update_readme, README_BLOCK)
     scenarios = args.scenario or list(arm)
     controllers = args.controller or list(TABLE_CONTROLLERS)
     plants = args.plant or list(VALIDATE_PLANTS)
