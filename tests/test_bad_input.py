@@ -137,6 +137,33 @@ def test_settings_that_cannot_mean_what_the_user_thinks(sets, needles, capsys, t
     _refused(_polish(*sets), capsys, tmp_path, *needles)
 
 
+@pytest.mark.parametrize(
+    ("sets", "needles"),
+    [
+        (['robot.name="no_such_robot"'], ["robot.name = 'no_such_robot' is not allowed", "ur5"]),
+        (['robot.name="ur5e"'], ["robot.name = 'ur5e'", "did you mean 'ur5'?"]),
+        (['robot.name="missing.urdf"'], ["robot.name = 'missing.urdf'", "does not exist"]),
+    ],
+)
+def test_an_unknown_robot_is_named_as_robot_name(sets, needles, capsys, tmp_path):
+    _refused(_polish(*sets), capsys, tmp_path, *needles)
+
+
+@pytest.mark.parametrize(
+    ("kind", "hint"),
+    [
+        ("td+aac", "did you mean 'TD+AAC'?"),  # listed only AC .. VSAAC, as if TD+ were not
+        ("TD+TD+AAC", "did you mean 'TD+AAC'?"),
+        ("aac", "did you mean 'AAC'?"),
+        ("XYZ+ILC", "+ILC"),
+    ],
+)
+def test_a_wrong_controller_kind_lists_every_kind_with_a_hint(kind, hint, capsys, tmp_path):
+    argv = ["polish", "--scenario", "fr5-experiment", "--controller", kind, *_sets(SHORT)]
+    line = _refused(argv, capsys, tmp_path, f"controller.kind = {kind!r}", "TD+AAC", hint)
+    assert "expected a registered controller" in line
+
+
 def test_the_paper_settings_are_not_a_polish_scenario(capsys, tmp_path):
     _refused(["polish", "--scenario", "paper"], capsys, tmp_path, "fr5-admittance paper")
 

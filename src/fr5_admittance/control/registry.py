@@ -18,6 +18,7 @@ Registering from outside the package::
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -144,7 +145,15 @@ def parse_kind(kind: str) -> tuple[bool, str, tuple[str, ...]]:
     known = wrapper_names()
     if name not in CONTROLLERS:
         kinds = controller_kinds()
-        CONTROLLERS.get(name if name in kinds else kind)  # raises, listing the names
+        same_case = [k for k in kinds if k.lower() == kind.lower()]
+        close = same_case or difflib.get_close_matches(kind, list(kinds), n=1)
+        wrapped = f"; each may end with a wrapper: +{', +'.join(known)}" if known else ""
+        raise ConfigError(
+            f"controller.kind = {kind!r} is not allowed: expected a registered controller: "
+            + ", ".join(kinds)
+            + wrapped
+            + (f" (did you mean {close[0]!r}?)" if close else "")
+        )
     for wrapper in wrappers:
         if wrapper not in known:
             raise ConfigError(

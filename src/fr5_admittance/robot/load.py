@@ -110,6 +110,11 @@ def load_robot(
         robot = load_fr5(tool=False, home=home)
         mount = tool_parent or FLANGE_FRAME
     else:
+        if name.lower().endswith(".urdf") and not Path(name).is_file():
+            raise ModelError(
+                f"robot.name = {name!r}: the URDF file does not exist; expected 'fr5', a .urdf "
+                "file or an example-robot-data robot"
+            )
         robot = load_urdf(name) if name.lower().endswith(".urdf") else load_example_robot(name)
         mount = tool_parent or MOUNT_FRAMES.get(name.lower(), robot.frame_names[-1])
         robot = _arm_only(robot, mount, home)

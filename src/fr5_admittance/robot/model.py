@@ -8,6 +8,7 @@ Nothing here is FR5-specific: :func:`load_urdf` and :func:`load_example_robot` l
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -248,6 +249,15 @@ def load_example_robot(name: str, home: np.ndarray | None = None) -> RobotModel:
     """Load an arm from example-robot-data by name (e.g. ``"ur5"``) as a :class:`RobotModel`."""
     import example_robot_data
 
+    known = sorted(getattr(example_robot_data, "ROBOTS", {}))
+    if known and name not in known:
+        close = difflib.get_close_matches(name, known, n=1)
+        raise ModelError(
+            f"robot.name = {name!r} is not allowed: expected 'fr5', a .urdf file or an "
+            "example-robot-data robot: "
+            + ", ".join(known)
+            + (f" (did you mean {close[0]!r}?)" if close else "")
+        )
     try:
         robot = example_robot_data.load(name)
     except (ValueError, KeyError, ImportError, RuntimeError) as error:

@@ -72,7 +72,8 @@ def _registered(names, what: str):
     def check(key: str, value: Any, unit: str) -> Any:
         known = names()
         if value not in known:
-            close = difflib.get_close_matches(str(value), list(known), n=1)
+            same_case = [k for k in known if str(k).lower() == str(value).lower()]
+            close = same_case or difflib.get_close_matches(str(value), list(known), n=1)
             hint = f"did you mean {close[0]!r}?" if close else ""
             raise InvalidParameter(key, value, f"a registered {what}: " + ", ".join(known), hint)
         return value
