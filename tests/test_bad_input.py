@@ -137,6 +137,33 @@ def test_settings_that_cannot_mean_what_the_user_thinks(sets, needles, capsys, t
     _refused(_polish(*sets), capsys, tmp_path, *needles)
 
 
+@pytest.mark.parametrize(
+    ("sets", "needles"),
+    [
+        (['robot.name="no_such_robot"'], ["robot.name = 'no_such_robot' is not allowed", "ur5"]),
+        (['robot.name="ur5e"'], ["robot.name = 'ur5e'", "did you mean 'ur5'?"]),
+        (['robot.name="missing.urdf"'], ["robot.name = 'missing.urdf'", "does not exist"]),
+    ],
+)
+def test_an_unknown_robot_is_named_as_robot_name(sets, needles, capsys, tmp_path):
+    _refused(_polish(*sets), capsys, tmp_path, *needles)
+
+
+@pytest.mark.parametrize(
+    ("kind", "hint"),
+    [
+        ("td+aac", "did you mean 'TD+AAC'?"),  # listed only AC .. VSAAC, as if TD+ were not
+        ("TD+TD+AAC", "did you mean 'TD+AAC'?"),
+        ("aac", "did you mean 'AAC'?"),
+        ("XYZ+ILC", "+ILC"),
+    ],
+)
+def test_a_wrong_controller_kind_lists_every_kind_with_a_hint(kind, hint, capsys, tmp_path):
+    argv = ["polish", "--scenario", "fr5-experiment", "--controller", kind, *_sets(SHORT)]
+    line = _refused(argv, capsys, tmp_path, f"controller.kind = {kind!r}", "TD+AAC", hint)
+    assert "expected a registered controller" in line
+
+
 def test_the_paper_settings_are_not_a_polish_scenario(capsys, tmp_path):
     _refused(["polish", "--scenario", "paper"], capsys, tmp_path, "fr5-admittance paper")
 
@@ -225,6 +252,21 @@ def test_replay_of_a_file_that_is_not_a_log(files, key, needles, capsys, tmp_pat
     _refused(["replay", str(files[key])], capsys, tmp_path, *needles)
 
 
+@pytest.mark.parametrize("name", ["array.npy", "array.npz"])
+def test_replay_of_a_saved_numpy_array_is_refused_not_a_traceback(name, capsys, tmp_path):
+    # np.load reads a .npy (whatever its name) as one array, not an archive
+    path = tmp_path / name
+    with path.open("wb") as handle:
+        np.save(handle, np.arange(3.0))
+    line = _refused(["replay", str(path)], capsys, tmp_path, name, "not an .npz archive")
+    assert "pickle" not in line
+
+
+def test_replay_of_text_does_not_talk_of_pickled_data(files, capsys, tmp_path):
+    line = _refused(["replay", str(files["plain"])], capsys, tmp_path, "not an .npz archive")
+    assert "pickle" not in line
+
+
 def test_replay_of_a_missing_log_names_the_path_given(capsys, tmp_path):
     _refused(["replay", "no/such/run"], capsys, tmp_path, "'no/such/run'", "does not exist")
 
@@ -296,3 +338,37 @@ def test_a_truncated_zip_member_is_a_clear_error(real_log, capsys, tmp_path):
             data = source.read(info)
             target.writestr(info, data[: len(data) // 3] if info.filename == "t.npy" else data)
     _refused(["replay", str(broken)], capsys, tmp_path, "member.npz")
+
+
+@pytest.mark.parametrize(
+    ("argv", "block"),
+    [
+        (["paper", "--set", "sim.duration=0.5", "--set", "sim.steady_window=0.2"], "paper"),
+        (["experiment"], "paper-experiment"),
+        (["table"], "arm-table"),
+        (["compare", "--scenario", "paper-plane"], "league-paper-plane"),
+        (["validate"], "validate-table"),
+        (["settings"], "settings"),
+    ],
+)
+@pytest.mark.parametrize("readme", ["missing", "no_block"])
+def test_an_update_readme_that_cannot_be_updated_is_refused_before_running(
+    argv, block, readme, capsys, tmp_path
+):
+    # the runs (and paper's --figure) used to go ahead and be lost when the README failed
+    path = tmp_path / "README.md"
+    if readme == "no_block":
+        path.write_text("# a README without the block\n")
+    figure = tmp_path / "fig.png"
+    extra = ["--figure", str(figure)] if argv[0] == "paper" else []
+    line = _refused(
+        [*argv, "--update-readme", str(path), *extra],
+        capsys,
+        tmp_path,
+        str(path),
+        f"<!-- {block}:start -->",
+    )
+    assert ("cannot be read" if readme == "missing" else "exactly one") in line
+    assert not figure.exists()
+    if readme == "no_block":
+        assert path.read_text() == "# a README without the block\n"
