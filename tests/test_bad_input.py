@@ -41,6 +41,7 @@ def files(tmp_path):
         "folder": tmp_path / "folder.toml",
         "huge": tmp_path / "huge.toml",
         "plain": tmp_path / "plain.txt",
+        "empty": tmp_path / "empty.toml",
         "npz_text": tmp_path / "text.npz",
         "npz_folder": tmp_path / "folder.npz",
         "npz_bare": tmp_path / "bare.npz",
@@ -54,6 +55,7 @@ def files(tmp_path):
     made["folder"].mkdir()
     made["huge"].write_bytes(b"# " + b"x" * (2 << 20) + b"\n")
     made["plain"].write_text("hello\n")
+    made["empty"].write_text("# my scenario\n\n")
     made["npz_text"].write_text("not an archive")
     made["npz_folder"].mkdir()
     np.savez(made["npz_bare"], t=np.zeros(3))
@@ -88,6 +90,7 @@ def _refused(argv, capsys, tmp_path, *needles: str) -> str:
         ("folder", ["is a directory"]),
         ("huge", ["bytes", "at most"]),
         ("plain", ["plain.txt", "not valid TOML"]),
+        ("empty", ["empty.toml", "holds no settings"]),
     ],
 )
 def test_a_scenario_file_that_is_not_a_scenario(files, key, needles, capsys, tmp_path):
@@ -162,10 +165,27 @@ def test_a_wrong_controller_kind_lists_every_kind_with_a_hint(kind, hint, capsys
     argv = ["polish", "--scenario", "fr5-experiment", "--controller", kind, *_sets(SHORT)]
     line = _refused(argv, capsys, tmp_path, f"controller.kind = {kind!r}", "TD+AAC", hint)
     assert "expected a registered controller" in line
+    assert line.startswith(f"error: --controller {kind}: ")  # as typed, not as a --set
 
 
 def test_the_paper_settings_are_not_a_polish_scenario(capsys, tmp_path):
     _refused(["polish", "--scenario", "paper"], capsys, tmp_path, "fr5-admittance paper")
+
+
+@pytest.mark.parametrize(
+    ("argv", "needles"),
+    [
+        (["paper", "--set", "ik.solver=daqp"], ["'ik.solver'", "fr5-admittance polish takes it"]),
+        (
+            ["polish", "--scenario", "fr5-experiment", "--set", "variants.dt=0.001"],
+            ["'variants.dt'", "fr5-admittance paper takes it"],
+        ),
+    ],
+)
+def test_a_setting_of_the_other_kind_of_run_says_which_command_takes_it(
+    argv, needles, capsys, tmp_path
+):
+    _refused(argv, capsys, tmp_path, "unknown setting", *needles)
 
 
 @pytest.mark.parametrize(

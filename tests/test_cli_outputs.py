@@ -104,6 +104,9 @@ def test_ctrl_c_while_writing_says_what_was_saved(tmp_path, capsys, monkeypatch)
     assert not (folder / "force.png").exists()
     _, meta = load_log(folder / "log.npz")
     assert meta["status"] == "completed"  # the run itself did complete
+    # the summary lists the files that were written, the CSV written after it included
+    files = json.loads((folder / "summary.json").read_text())["files"]
+    assert set(files) == {"log_npz", "summary", "log_csv"}
 
 
 def test_ctrl_c_during_set_up_says_nothing_was_saved(tmp_path, capsys, monkeypatch):

@@ -7,6 +7,8 @@ import signal
 import subprocess
 import sys
 
+import pytest
+
 from fr5_admittance.commands.polish import SUMMARY_KEYS
 from fr5_admittance.commands.replay import replay_log
 from fr5_admittance.sim.log import load_log
@@ -50,6 +52,9 @@ def test_sigint_during_polish_leaves_a_readable_log(tmp_path):
     assert len(channels["t"]) == meta["ticks"]
     summary = json.loads((folder / "summary.json").read_text())
     assert summary["status"] == "interrupted" and summary["ticks"] == meta["ticks"]
+    # when it stopped: the tick that did not finish, and its time (both, not one of them)
+    assert summary["status_tick"] == meta["ticks"]
+    assert summary["status_time_s"] == pytest.approx(meta["ticks"] * 1e-4)
     assert set(SUMMARY_KEYS) <= set(summary)
     # a run stopped early has no steady window and never settled: null, not a number
     assert summary["steady_state_band_N"] is None and summary["rms_N"] is None

@@ -241,3 +241,21 @@ def test_ctrl_c_on_the_command_line_keeps_the_finished_rows_and_resume_does_the_
     assert resumed.returncode == 0, stderr
     assert json.loads(stdout)["skipped"] == saved
     assert read_results(out).num_rows == 12
+
+
+@pytest.mark.parametrize(
+    ("seconds", "text"),
+    [
+        (0.5, "0.5 s"),
+        (9.0, "9 s"),
+        (42.4, "42 s"),
+        (100.0, "100 s"),
+        (119.0, "119 s"),
+        (150.0, "2.5 min"),
+        (7300.0, "2.03 h"),
+    ],
+)
+def test_the_progress_line_writes_durations_a_reader_reads(seconds, text):
+    from fr5_admittance.sim.resources import human_seconds
+
+    assert human_seconds(seconds) == text  # 100 s was "1e+02 s"

@@ -204,11 +204,18 @@ class Schema:
         settings: the settings every scenario of this kind has.
         providers: callables returning more settings, asked again whenever a registry
             changes (the settings of the registered controllers, surfaces and plants).
+        other: ``other() -> (schema, where)``: the other kind of scenario, whose keys an
+            unknown key is looked up in so the error can say where it belongs (``where``,
+            e.g. "a whole-arm setting: fr5-admittance polish takes it").
     """
 
     def __init__(
-        self, settings: Iterable[Setting], providers: Iterable[Callable[[], Iterable[Setting]]] = ()
+        self,
+        settings: Iterable[Setting],
+        providers: Iterable[Callable[[], Iterable[Setting]]] = (),
+        other: Callable[[], tuple[Schema, str]] | None = None,
     ) -> None:
+        self._other = other
         self._static: dict[str, Setting] = {}
         for setting in settings:
             if setting.key in self._static:
@@ -241,13 +248,24 @@ class Schema:
         path: str | Path | None = None,
         overrides: Sequence[str] = (),
         values: Mapping[str, Any] | None = None,
+        options: Mapping[str, tuple[str, Any]] | None = None,
     ) -> Config:
-        """Return the defaults, updated by a TOML file, a mapping, then ``key=value`` strings."""
+        """Return the defaults, updated by a TOML file, a mapping, ``key=value`` strings, options.
+
+        ``options``: ``{key: (option, value)}``, settings given by a command-line option of
+        their own (``--controller``); an error names the option as the user typed it.
+        """
         merged = {key: s.default for key, s in self.settings.items()}
         sources = {key: "default" for key in self.settings}
         if path is not None:
             origin = str(path)
-            for key, value in flatten(_read_toml(Path(path))).items():
+            table = _read_toml(Path(path))
+            if not table:  # an empty file (or only comments) is a mistake, not "the defaults"
+                raise ConfigError(
+                    f"scenario file {origin!r} holds no settings: expected tables such as "
+                    "[controller] or [path] (`fr5-admittance settings` lists every key)"
+                )
+            for key, value in flatten(table).items():
                 merged[key] = self._setting(key, origin).convert(value, origin)
                 sources[key] = origin
         for key, value in (values or {}).items():
@@ -258,6 +276,10 @@ class Schema:
             origin = f"--set {text}"
             merged[key] = self._setting(key, origin).convert(value, origin)
             sources[key] = "--set"
+        for key, (option, value) in (options or {}).items():
+            origin = f"{option} {value}"
+            merged[key] = self._setting(key, origin).convert(value, origin)
+            sources[key] = option
         return Config(merged, sources)
 
     def _setting(self, key: str, origin: str) -> Setting:
@@ -265,6 +287,10 @@ class Schema:
         if setting is None:
             close = difflib.get_close_matches(key, list(self.settings), n=1, cutoff=0.6)
             hint = f"; did you mean {close[0]!r}?" if close else ""
+            if self._other is not None:
+                schema, where = self._other()
+                if key in schema.settings:
+                    hint = f" here: it is {where}"
             raise ConfigError(f"{origin}: unknown setting {key!r}{hint}")
         return setting
 

@@ -93,11 +93,12 @@ def load_scenario(
         sets = [f"{key}={_toml_value(value)}" for key, value in overrides.items()]
     else:
         sets = list(overrides or ())
+    options = {}
     if controller is not None:
-        sets.append(f"controller.kind={_toml_value(controller)}")
+        options["controller.kind"] = ("--controller", controller)
     if plant is not None:
-        sets.append(f"plant.kind={_toml_value(plant)}")
-    return POLISH_SCHEMA.load(scenario_path(scenario, arm=True), sets)
+        options["plant.kind"] = ("--plant", plant)
+    return POLISH_SCHEMA.load(scenario_path(scenario, arm=True), sets, options=options)
 
 
 def summary_of(loop: Any, name: str, config: Config, elapsed: float) -> dict[str, Any]:

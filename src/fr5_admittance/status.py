@@ -93,7 +93,7 @@ _TABLE = (
         "connection_lost",
         13,
         "the robot controller did not answer within fr5.timeout or closed the connection: "
-        "no further command was sent; the controller holds the last one",
+        "no command was sent after that; the arm holds the last one it got, if any",
     ),
     Status(
         "deadline_missed",

@@ -189,10 +189,10 @@ def run_polish(
     try:
         loop.run(progress=bar, on_tick=live)
     except KeyboardInterrupt:
-        loop.log.meta.update(status="interrupted", status_tick=loop.log.ticks, reason="Ctrl-C")
+        _ended(loop, "interrupted", "Ctrl-C")
     except Exception as error:  # keep the ticks run so far, then report it (below)
         failure = error
-        loop.log.meta.update(status="failed", status_tick=loop.log.ticks, reason=str(error))
+        _ended(loop, "failed", str(error))
     elapsed = time.perf_counter() - start
     loop.log.meta.update(
         scenario=name,
@@ -215,6 +215,12 @@ def run_polish(
             f"saved in {saved['log_npz']} (status interrupted; summary {saved['summary']})"
         )
     return summary
+
+
+def _ended(loop: Any, status: str, reason: str) -> None:
+    """Record a run that stopped at its current tick (the tick that did not finish)."""
+    k = loop.log.ticks
+    loop.log.meta.update(status=status, status_tick=k, status_time_s=k * loop.dt, reason=reason)
 
 
 def _remove_previous_run(folder: Path) -> None:
@@ -297,15 +303,16 @@ def _write(loop: Any, summary: dict[str, Any], folder: Path, config, viz) -> dic
                     saved.update({k: str(v) for k, v in written.items()})
                 elif written is not None:
                     saved[key] = str(written)
-            if not interrupt.pending:
-                write_summary()  # again, with every file in it
+            if "summary" in saved:  # again, listing every file written (all, unless stopped)
+                write_summary()
         finally:
             log.close()
     if interrupt.pending:
         kept = ", ".join(saved.values()) or "nothing"
+        rest = f"not written: {', '.join(left)}" if left else "every file was written"
         raise KeyboardInterrupt(
             f"interrupted while writing the results of a run that ended {summary['status']}: "
-            f"saved {kept}; not written: {', '.join(left) or 'the final summary'}"
+            f"saved {kept}; {rest}"
         )
     return saved
 

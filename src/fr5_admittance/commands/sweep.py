@@ -151,7 +151,8 @@ def _main(args: argparse.Namespace) -> int:
     else:
         print(
             f"sweep {spec.origin}: {report.done} runs done, {report.skipped} already there, "
-            f"in {report.seconds:.1f} s on {report.workers or 0} workers"
+            f"in {report.seconds:.1f} s on {report.workers or 0} "
+            f"worker{'' if report.workers == 1 else 's'}"
         )
         for status, count in sorted(report.statuses.items()):
             print(f"  {status:<22} {count}")

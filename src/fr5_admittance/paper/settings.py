@@ -47,7 +47,14 @@ PAPER_SCHEMA = Schema(
         setting("variants.dt", 1e-3, "s", "period of the rate-invariance runs", positive_check),
     ],
     providers=(controller_settings,),
+    other=lambda: (_polish_schema(), "a whole-arm setting: fr5-admittance polish takes it"),
 )
+
+
+def _polish_schema() -> Schema:
+    from ..sim.arm_settings import POLISH_SCHEMA
+
+    return POLISH_SCHEMA
 
 
 def load_settings(config: str | Path | None = None, overrides: tuple[str, ...] = ()) -> Config:

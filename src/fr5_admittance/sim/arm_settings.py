@@ -510,7 +510,17 @@ POLISH_SCHEMA = Schema(
         _s("safety.workspace_z_max", _safety.WORKSPACE_MAX[2], "m", "workspace box, upper z"),
     ],
     providers=(controller_settings, surface_settings, plant_settings),
+    other=lambda: (
+        _paper_schema(),
+        "a setting of the 1-D reproduction: fr5-admittance paper takes it",
+    ),
 )
+
+
+def _paper_schema() -> Schema:
+    from ..paper.settings import PAPER_SCHEMA
+
+    return PAPER_SCHEMA
 
 
 def safety_settings(config: Any) -> _safety.SafetySettings:

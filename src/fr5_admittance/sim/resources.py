@@ -83,8 +83,10 @@ def human_bytes(count: float) -> str:
 
 def human_seconds(seconds: float) -> str:
     """Return a duration as e.g. ``"2.8 h"`` or ``"40 s"``."""
-    if seconds < 120.0:
+    if seconds < 9.5:
         return f"{seconds:.2g} s"
+    if seconds < 120.0:  # whole seconds: ".2g" writes 100 s as "1e+02 s"
+        return f"{seconds:.0f} s"
     if seconds < 7200.0:
         return f"{seconds / 60.0:.3g} min"
     if seconds < 2 * 86400.0:

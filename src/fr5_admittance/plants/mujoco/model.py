@@ -228,13 +228,13 @@ def _add_tool(
         return inertia - tip
 
     if not _is_body(rest_without(tip_mass)):
-        low, high = 0.0, tip_mass  # the largest tip the rest of the tool can give up
+        low, high = 0.0, tip_mass  # bisect for the largest tip the rest can give up
         for _ in range(40):
-            low, high = (
-                ((low + high) / 2, high)
-                if _is_body(rest_without((low + high) / 2))
-                else (low, (low + high) / 2)
-            )
+            mid = (low + high) / 2
+            if _is_body(rest_without(mid)):
+                low = mid
+            else:
+                high = mid
         raise InvalidParameter(
             "tip_mass",
             tip_mass,
