@@ -46,6 +46,35 @@ def test_a_row_keeps_its_values_when_the_caller_reuses_names():
     np.testing.assert_array_equal(log.view()["p"][:, 0], [1.0, 2.0, 3.0])
 
 
+def test_a_value_repeated_on_every_row_is_stored_on_every_row():
+    # the same objects every tick (a stack that does not estimate logs one NaN record), equal
+    # values in distinct objects, and a same-object start and end with other rows between
+    nan, axis, p = float("nan"), (0.0, 0.0, -1.0), np.array([1.0, 2.0, 3.0])
+    channels = {"a": ((), ""), "b": ((3,), ""), "c": ((3,), "m"), "d": ((), ""), "e": ((3,), "")}
+    ticks = FLUSH_TICKS + 5
+    log = TickLog(ticks, channels)
+    for k in range(ticks):
+        edge = k % FLUSH_TICKS in (0, FLUSH_TICKS - 1) or k == ticks - 1  # of its block
+        middle = 5.0 if edge else 7.0
+        log.append((nan, axis, p, middle, [0.0, 1.0, 2.0]))
+    view = log.view()
+    assert np.isnan(view["a"]).all()
+    np.testing.assert_array_equal(view["b"], np.tile(axis, (ticks, 1)))
+    np.testing.assert_array_equal(view["c"], np.tile(p, (ticks, 1)))
+    middle = np.full(ticks, 7.0)
+    middle[[0, FLUSH_TICKS - 1, FLUSH_TICKS, ticks - 1]] = 5.0  # each block's first and last
+    np.testing.assert_array_equal(view["d"], middle)
+    np.testing.assert_array_equal(view["e"], np.tile([0.0, 1.0, 2.0], (ticks, 1)))
+
+
+def test_a_value_that_is_not_a_number_is_numpys_error_even_on_every_row():
+    log = TickLog(3, {"a": ((), "")})
+    for _ in range(3):
+        log.append(("fast",))
+    with pytest.raises(ValueError, match="fast"):
+        log.flush()
+
+
 def test_full_log_and_wrong_rows_raise_clear_errors():
     log = TickLog(1, CHANNELS)
     with pytest.raises(Fr5AdmittanceError, match="3 channels"):

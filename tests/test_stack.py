@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import gc
 from pathlib import Path
 
 import numpy as np
@@ -88,3 +89,51 @@ def test_the_stack_package_imports_nothing_from_the_plants_or_the_world():
 
 def test_the_record_has_one_field_per_stack_channel():
     assert StackRecord._fields == tuple(STACK_CHANNELS)
+
+
+def test_the_targets_read_each_tick_are_the_whole_paths_across_refills(monkeypatch):
+    # the first window planned at reset, short ones after it (a refill's stall stays a
+    # fraction of a period), the points and normals as tuples (out of the collector's passes)
+    from fr5_admittance.stack import targets as module
+
+    monkeypatch.setattr(module, "FIRST_TICKS", 700)  # fr5-experiment's path in four windows
+    path = build(load_scenario("fr5-experiment")).stack.path
+    ticks = len(path)
+    assert ticks > 700 + 2 * module.TARGET_TICKS
+    whole = path.window(0, ticks)
+    targets = module.PathTargets(path, 10.0)
+    assert len(targets.p_world) == 701
+    refills = 0
+    for k in range(ticks):
+        if k == targets.next_refill:
+            targets.refill(k)
+            refills += 1
+            assert len(targets.p_world) <= module.TARGET_TICKS + 1
+        i = k - targets.base
+        assert type(targets.p_world[i]) is tuple and type(targets.n_out[i]) is tuple
+        assert targets.p_world[i] == tuple(whole.p_world[k].tolist())
+        assert targets.n_out[i] == tuple((-whole.R_world_tool[k][:, 2]).tolist())
+        np.testing.assert_array_equal(targets.R_world_tool[i], whole.R_world_tool[k])
+        assert targets.phase[i] == int(whole.phase[k])
+    assert refills == 3
+
+
+def _frozen_during_a_run() -> list[int]:
+    loop = build(load_scenario("fr5-experiment", overrides=SHORT))
+    seen = []
+    loop.run(on_tick=lambda k, log: seen.append(gc.get_freeze_count()) if k in (0, 50) else None)
+    return seen
+
+
+def test_a_run_keeps_the_set_ups_objects_out_of_the_collectors_passes_and_lets_them_go():
+    assert gc.get_freeze_count() == 0
+    seen = _frozen_during_a_run()
+    # the pinocchio model, the path, the stack: tens of thousands of objects, none visited
+    assert len(seen) == 2 and min(seen) > 10_000
+    assert gc.get_freeze_count() == 0  # back in the collector's care afterwards
+    gc.freeze()  # a caller's own freeze is the caller's: the run leaves it as it was
+    try:
+        _frozen_during_a_run()
+        assert gc.get_freeze_count() > 10_000  # still frozen (less what died meanwhile)
+    finally:
+        gc.unfreeze()

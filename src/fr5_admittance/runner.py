@@ -4,11 +4,19 @@
 stack turns the plant's observation into a joint command and the plant answers with the next
 observation; the log keeps the stack's record and the plant's truth side by side, and the
 metrics accumulate as the log fills. The stack never sees the plant, nor the plant the stack.
+
+While the ticks run, the objects that existed before are frozen out of the garbage
+collector's passes (:func:`gc.freeze`): a full pass over a set-up's 50,000 objects takes
+tens of milliseconds on a slow machine, past the watchdog of a real arm's 8 ms period, and
+the run's own objects (its log rows) are all a pass then visits. They are let go again when
+the run ends (unless the caller had frozen them itself).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import gc
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -41,6 +49,23 @@ def true_force_block(block):
     """
     true = block["force_tool"]
     return {**block, "force_measured": true, "force_raw": true}
+
+
+@contextmanager
+def set_up_frozen() -> Iterator[None]:
+    """Keep the objects that exist now out of the collector's passes until the block ends.
+
+    Nothing is done if something already froze them (an enclosing run, the caller): the
+    block then ends without unfreezing what it did not freeze.
+    """
+    if gc.get_freeze_count():
+        yield
+        return
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 class Runner:
@@ -174,22 +199,23 @@ class Runner:
         stack.reset()
         observation = plant.reset(stack.q0)
         command = None
-        for k in range(ticks):
-            if k:
-                observation = plant.step(command)
-            command = stack.step(observation)
-            log.append(stack.record + plant.truth)
-            if stack.supervisor.tripped:
+        with set_up_frozen():
+            for k in range(ticks):
+                if k:
+                    observation = plant.step(command)
+                command = stack.step(observation)
+                log.append(stack.record + plant.truth)
+                if stack.supervisor.tripped:
+                    self._record_status()
+                if on_tick is not None:
+                    on_tick(k, log)
+                if progress is not None and k % every == 0:
+                    progress(k, ticks)
+                if stack.done:
+                    break
+            else:
+                stack.finish()  # every tick ran: judge the contact itself
                 self._record_status()
-            if on_tick is not None:
-                on_tick(k, log)
-            if progress is not None and k % every == 0:
-                progress(k, ticks)
-            if stack.done:
-                break
-        else:
-            stack.finish()  # every tick ran: judge the contact itself
-            self._record_status()
         log.flush()  # the metrics see every tick run
         return log
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import abc
 import ctypes
+from functools import partial
 from typing import NamedTuple
 
 import numpy as np
@@ -67,6 +68,11 @@ class BackendResult(NamedTuple):
     x: np.ndarray | None
     status: str
     iterations: int
+
+
+# by position through the C-level tuple.__new__ for the persistent backends' per-period
+# answers: the NamedTuple's constructor is a Python call of about 1,200 instructions
+_new_result = partial(tuple.__new__, BackendResult)
 
 
 class Backend(abc.ABC):
@@ -180,7 +186,7 @@ class OsqpBackend(Backend):
             # would ignore the user (seen in tests/test_sigint.py once ticks got fast)
             raise KeyboardInterrupt("interrupted while OSQP was solving")
         solved = info.status_val == self._solved
-        return BackendResult(np.array(x) if solved else None, str(info.status), int(info.iter))
+        return _new_result((np.array(x) if solved else None, str(info.status), int(info.iter)))
 
     def reset(self) -> None:
         """Forget the previous solution (the next call sets OSQP up again)."""
@@ -232,7 +238,7 @@ class ProxqpBackend(Backend):
         info = self._qp.results.info
         solved = info.status == self._proxqp.QPSolverOutput.PROXQP_SOLVED
         x = np.array(self._qp.results.x) if solved else None
-        return BackendResult(x, str(info.status), int(info.iter))
+        return _new_result((x, str(info.status), int(info.iter)))
 
     def reset(self) -> None:
         """Forget the previous solution (the next call initialises proxqp again)."""
@@ -262,7 +268,7 @@ class DaqpBackend(Backend):
         status = self._status.get(exitflag)
         if status is None:
             status = self._status[exitflag] = f"exitflag {exitflag}"
-        return BackendResult(x if exitflag > 0 else None, status, int(info["iterations"]))
+        return _new_result((x if exitflag > 0 else None, status, int(info["iterations"])))
 
 
 class QpsolversBackend(Backend):

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import partial
 from typing import NamedTuple
 
 import numpy as np
@@ -48,6 +49,11 @@ class IKResult(NamedTuple):
     solver: str
     iterations: int
     violation: float
+
+
+# every field by position through the C-level tuple.__new__: the NamedTuple's constructor is
+# a Python call of about 1,200 instructions, and a result is made every control period
+_new_result = partial(tuple.__new__, IKResult)
 
 
 class DiffIK:
@@ -262,7 +268,7 @@ class DiffIK:
                 limit.record(v)
             self.steps += 1
             dq = np.multiply(v, self._dt_vector)  # v * dt: an array operand converts cheaper
-            return IKResult(v, dq, result.status, backend.name, result.iterations, worst)
+            return _new_result((v, dq, result.status, backend.name, result.iterations, worst))
         self.steps += 1
         raise NoSolutionFound(self.solver, self.problem(), "; ".join(reasons))
 

@@ -21,7 +21,7 @@ from ..robot.tool import PolishingTool
 from ..sim.sensor import ForceTorqueSensor
 from ..sim.servo import JointServo
 from ..world import HardSpot, PaperStiffness, SpringContact, wrench_about
-from .plant import Observation, Truth
+from .plant import Observation, Truth, new_observation, new_truth
 from .registry import register_plant
 
 #: Standard gravity [m/s^2] (the value MuJoCo and Pinocchio use).
@@ -146,15 +146,17 @@ class KinematicPlant:
         if self.tool_weight is not None:  # the sensor reads the tool, the part does not
             wrench = tuple(a + b for a, b in zip(wrench, self._tool_load(), strict=True))
         reading = self.sensor.measure(wrench, self._R_sensor)
-        self.truth = Truth(
-            state.force_world,
-            state.normal_force,
-            along_tool,
-            state.stiffness,
-            tip,
-            state.normal_world,
+        self.truth = new_truth(
+            (
+                state.force_world,
+                state.normal_force,
+                along_tool,
+                state.stiffness,
+                tip,
+                state.normal_world,
+            )
         )
-        return Observation(t, self._q, reading)
+        return new_observation((t, self._q, reading, None))
 
     def close(self) -> None:
         """Nothing to release."""

@@ -19,6 +19,7 @@ as fast as it answers).
 
 from __future__ import annotations
 
+from functools import partial
 from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
@@ -64,6 +65,13 @@ class Truth(NamedTuple):
     p_tip: tuple[float, float, float]
     normal: tuple[float, float, float] = (float("nan"),) * 3
 
+
+#: ``new_observation((t, q, wrench, dq))`` and ``new_truth((...))``: the named tuples from
+#: every field by position, for a plant's per-tick path. A NamedTuple's own constructor is a
+#: Python-level call (about 1,200 instructions, a third of a percent of a whole-arm tick);
+#: this is the C-level ``tuple.__new__`` it ends in.
+new_observation = partial(tuple.__new__, Observation)
+new_truth = partial(tuple.__new__, Truth)
 
 #: Log channels of :class:`Truth`: name -> (shape per tick, unit), in its field order.
 TRUTH_CHANNELS: dict[str, tuple[tuple[int, ...], str]] = {

@@ -92,23 +92,29 @@ def _fill(column: np.ndarray, values: tuple) -> None:
 
     Through ``struct`` where it can: it converts a Python number in ~80 instructions, where
     NumPy takes ~300, and a short list in ~250 per entry, where NumPy takes ~2,000, and the
-    log converts every value of every tick. Whatever ``struct`` does not take (rows that are
-    arrays, values that are not numbers, rows of the wrong length) goes through NumPy, so the
-    values stored, and the errors raised, are NumPy's.
+    log converts every value of every tick. A value that is the same object on every row (a
+    channel a run does not fill, such as the estimates of a stack that does not estimate) is
+    converted once. Whatever these do not take (rows that are arrays, values that are not
+    numbers, rows of the wrong length) goes through NumPy's conversion, so the values stored,
+    and the errors raised, are NumPy's.
     """
     n = len(values)
+    first = values[0]
     try:
+        if first is values[-1] and values.count(first) == n:  # identity first: no compares
+            column[:] = first
+            return
         if column.ndim == 1:
             column[:] = np.frombuffer(struct.pack(f"{n}d", *values))
             return
-        if column.ndim == 2 and type(values[0]) is not np.ndarray:
+        if column.ndim == 2 and type(first) is not np.ndarray:
             parts = tuple(zip(*values, strict=True))  # each component, over the rows
             if len(parts) == column.shape[1]:
                 for j, part in enumerate(parts):
                     column[:, j] = np.frombuffer(struct.pack(f"{n}d", *part))
                 return
     except (struct.error, TypeError, ValueError, OverflowError):
-        pass  # not for struct: NumPy's conversion below
+        pass  # not for these: NumPy's conversion below
     column[:] = values
 
 

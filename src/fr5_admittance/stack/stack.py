@@ -161,6 +161,7 @@ class ControllerStack:
         # robot.update() refreshes it; re-fetched here, as update() may rebuild the data
         self._p_cmd = self.robot.data.oMf[self._tool_id].translation
         self._q_cmd_floats = self.q_cmd.tolist()
+        self._q_floats = self._q_cmd_floats  # the measured joints, as floats (sense)
         self.targets = PathTargets(self.path, self.force)
         T = self.targets
         self.frame_task.set_target(pin.SE3(T.R_world_tool[0], np.array(T.p_world[0])))
@@ -225,8 +226,8 @@ class ControllerStack:
                 tip,  # p_tip
                 T.p_world[i],  # p_tip_planned
                 T.n_out[i],  # n_planned
-                observation.q,  # q
-                self.q_cmd,  # q_cmd
+                self._q_floats,  # q (as floats: the log converts a list a third cheaper)
+                self._q_cmd_floats,  # q_cmd
                 self._v_zero if result is None else result.v,  # v_cmd
                 ik_us,
                 flags,  # safety
@@ -254,7 +255,8 @@ class ControllerStack:
         the sensor's range.
         """
         q, wrench = observation.q, observation.wrench
-        if q.tolist() == self._q_cmd_floats:
+        self._q_floats = q.tolist()
+        if self._q_floats == self._q_cmd_floats:
             tip, data, self._sensed_R = self._p_cmd.tolist(), self.robot.data, self._R_cmd
         else:
             model, data = self.robot.model, self._measured

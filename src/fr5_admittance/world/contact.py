@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from functools import partial
 from typing import NamedTuple
 
 import numpy as np
@@ -39,6 +40,12 @@ class ContactState(NamedTuple):
     normal_world: tuple[float, float, float]
     in_contact: bool
     stiffness: float
+
+
+#: ``new_state((...))``: a :class:`ContactState` from every field by position (the C-level
+#: ``tuple.__new__``; the NamedTuple's own constructor is a Python call costing more than the
+#: contact arithmetic it carries).
+new_state = partial(tuple.__new__, ContactState)
 
 
 def wrench_about(
@@ -99,7 +106,7 @@ class SpringContact:
         # scalar float arithmetic: cheaper than numpy on 3-vectors in the per-tick path
         distance, nx, ny, nz = self.surface.distance_normal_xyz(*p_tip_world.tolist())
         if distance >= 0.0:
-            return ContactState(NO_FORCE, 0.0, 0.0, (nx, ny, nz), False, 0.0)
+            return new_state((NO_FORCE, 0.0, 0.0, (nx, ny, nz), False, 0.0))
         depth = -distance
         k = self.stiffness(t, p_tip_world)
         v = v_tip_world
@@ -107,11 +114,11 @@ class SpringContact:
         v_normal = nx * vx + ny * vy + nz * vz
         normal_force = k * depth - self.damping * v_normal
         if normal_force <= 0.0:
-            return ContactState(NO_FORCE, 0.0, depth, (nx, ny, nz), True, k)
+            return new_state((NO_FORCE, 0.0, depth, (nx, ny, nz), True, k))
         fx, fy, fz = normal_force * nx, normal_force * ny, normal_force * nz
         if self.friction > 0.0:
             tx, ty, tz = vx - v_normal * nx, vy - v_normal * ny, vz - v_normal * nz
             speed_sq = tx * tx + ty * ty + tz * tz
             scale = self.friction * normal_force / math.sqrt(speed_sq + self._slip_speed_sq)
             fx, fy, fz = fx - scale * tx, fy - scale * ty, fz - scale * tz
-        return ContactState((fx, fy, fz), normal_force, depth, (nx, ny, nz), True, k)
+        return new_state(((fx, fy, fz), normal_force, depth, (nx, ny, nz), True, k))
