@@ -7,6 +7,7 @@ Calls go through the driver's own client (timeouts, error codes) or Python's sto
 
 from __future__ import annotations
 
+import gc
 import signal
 import subprocess
 import sys
@@ -225,3 +226,4 @@ def test_emulate_refuses_a_port_in_use(capsys):
         assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert "cannot listen there" in err and "in use" in err
+    assert gc.get_freeze_count() == 0  # its set-up is back in the collector's care

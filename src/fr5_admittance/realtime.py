@@ -43,7 +43,6 @@ shares) the watchdog or a plant fault set the status: ``status_monotonic_s``.
 
 from __future__ import annotations
 
-import gc
 import math
 import os
 import time
@@ -324,9 +323,6 @@ class RealtimeRunner(Runner):
         self._zeroes_sensor = bool(getattr(inner, "zero_sensor", False))
         paced = PacedPlant(inner, self.dt, self.max_lateness, self._late, on_start=start)
         self.timing, self.plant = paced.timing, paced
-        # the objects built so far never become garbage: keep the collector off them, so a
-        # collection in the loop walks only what the loop allocates
-        gc.freeze()
         restore = real_time_priority(self.priority)
         try:
             return super().run(progress, on_tick)
@@ -336,7 +332,6 @@ class RealtimeRunner(Runner):
         finally:
             self.plant = inner
             restore()
-            gc.unfreeze()
             try:
                 inner.close()
             finally:

@@ -6,22 +6,20 @@ observation; the log keeps the stack's record and the plant's truth side by side
 metrics accumulate as the log fills. The stack never sees the plant, nor the plant the stack.
 
 While the ticks run, the objects that existed before are frozen out of the garbage
-collector's passes (:func:`gc.freeze`): a full pass over a set-up's 50,000 objects takes
-tens of milliseconds on a slow machine, past the watchdog of a real arm's 8 ms period, and
-the run's own objects (its log rows) are all a pass then visits. They are let go again when
-the run ends (unless the caller had frozen them itself).
+collector's passes (:func:`~fr5_admittance._heap.set_up_frozen`): a full pass over a
+set-up's 50,000 objects takes tens of milliseconds on a slow machine, past the watchdog of a
+real arm's 8 ms period. They are let go again when the run ends.
 """
 
 from __future__ import annotations
 
-import gc
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ._heap import set_up_frozen
 from .analysis.run_metrics import DEFAULT_STEADY_WINDOW, FORCE_METRIC_PHASES, RunMetrics
 from .errors import Fr5AdmittanceError
 from .planning import Phase
@@ -49,23 +47,6 @@ def true_force_block(block):
     """
     true = block["force_tool"]
     return {**block, "force_measured": true, "force_raw": true}
-
-
-@contextmanager
-def set_up_frozen() -> Iterator[None]:
-    """Keep the objects that exist now out of the collector's passes until the block ends.
-
-    Nothing is done if something already froze them (an enclosing run, the caller): the
-    block then ends without unfreezing what it did not freeze.
-    """
-    if gc.get_freeze_count():
-        yield
-        return
-    gc.freeze()
-    try:
-        yield
-    finally:
-        gc.unfreeze()
 
 
 class Runner:

@@ -19,11 +19,11 @@ from __future__ import annotations
 
 import argparse
 import errno
-import gc
 import json
 import math
 from typing import Any
 
+from .._heap import set_up_frozen
 from ..config import scenario_names
 from ..errors import ConfigError, InvalidParameter
 
@@ -110,44 +110,45 @@ def _main(args: argparse.Namespace) -> int:
     from ..realtime import real_time_priority
 
     real_time_priority(args.priority)  # before the server's threads start: they inherit it
-    gc.freeze()  # what is built never becomes garbage: collections walk only the calls' objects
-    try:
-        server = EmulatorServer(emulator, args.host, args.port, **options)
-    except OSError as error:
-        why = "already in use" if error.errno == errno.EADDRINUSE else error.strerror
-        raise ConfigError(
-            f"--host {args.host} --port {args.port}: cannot listen there: {why}"
-        ) from None
-    loopback = args.host == LOOPBACK or args.host.startswith("127.")
-    where = "this machine only (loopback)" if loopback else "reachable from the network"
-    try:  # from here on, Ctrl-C or SIGTERM stops it and it says what happened
+    # what is built never becomes garbage: collections walk only the calls' objects
+    with set_up_frozen():
+        try:
+            server = EmulatorServer(emulator, args.host, args.port, **options)
+        except OSError as error:
+            why = "already in use" if error.errno == errno.EADDRINUSE else error.strerror
+            raise ConfigError(
+                f"--host {args.host} --port {args.port}: cannot listen there: {why}"
+            ) from None
+        loopback = args.host == LOOPBACK or args.host.startswith("127.")
+        where = "this machine only (loopback)" if loopback else "reachable from the network"
+        try:  # from here on, Ctrl-C or SIGTERM stops it and it says what happened
+            _emit(
+                args,
+                {
+                    "listening": server.url,
+                    "host": args.host,
+                    "port": server.port,
+                    "loopback": loopback,
+                    "scenario": args.scenario,
+                    "plant": config["plant.kind"],
+                    "dt": config["sim.dt"],
+                },
+                f"emulate: FR5 controller emulator at {server.url} ({where}); plant "
+                f"{config['plant.kind']}, scenario {args.scenario}; Ctrl-C stops it",
+            )
+            server.serve()
+        except KeyboardInterrupt:
+            pass
+        finally:
+            server.close()
+        stats = emulator.stats()
+        stats["dropped"] = server.dropped
         _emit(
             args,
-            {
-                "listening": server.url,
-                "host": args.host,
-                "port": server.port,
-                "loopback": loopback,
-                "scenario": args.scenario,
-                "plant": config["plant.kind"],
-                "dt": config["sim.dt"],
-            },
-            f"emulate: FR5 controller emulator at {server.url} ({where}); plant "
-            f"{config['plant.kind']}, scenario {args.scenario}; Ctrl-C stops it",
+            {"stats": stats},
+            f"emulate: stopped; {stats['servoj']} ServoJ carried out, "
+            f"{sum(stats['refused'].values())} refused; calls {stats['calls']}",
         )
-        server.serve()
-    except KeyboardInterrupt:
-        pass
-    finally:
-        server.close()
-    stats = emulator.stats()
-    stats["dropped"] = server.dropped
-    _emit(
-        args,
-        {"stats": stats},
-        f"emulate: stopped; {stats['servoj']} ServoJ carried out, "
-        f"{sum(stats['refused'].values())} refused; calls {stats['calls']}",
-    )
     return 0
 
 
