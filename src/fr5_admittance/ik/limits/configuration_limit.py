@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -54,6 +55,7 @@ class ConfigurationLimit(JointLimit):
         n = self.indices.size
         self._dt = self._scale = 0.0
         self._within: Bounds | None = None
+        self._folded: tuple[list[float], list[float]] | None = None  # see _write
         self._lower_out, self._upper_out = np.zeros(n), np.zeros(n)
         bad = np.flatnonzero(self.lower >= self.upper)
         if bad.size:
@@ -92,28 +94,21 @@ class ConfigurationLimit(JointLimit):
         # on Python floats (the same products, differences, max and min as NumPy's, so the
         # same bounds): for a few joints this costs less than the seven NumPy calls it stands
         # for, the velocity box's two included
+        if self._folded is None or within is not self._within:  # the box folded in, as floats
+            self._within, n = within, len(self._scaled_lower)
+            self._folded = (
+                ([-math.inf] * n, [math.inf] * n)
+                if within is None
+                else (within.lower.tolist(), within.upper.tolist())
+            )
         scale, lows, highs = self._scale, [], []
-        if within is None:
-            for low, high, value in zip(
-                self._scaled_lower, self._scaled_upper, q.tolist(), strict=True
-            ):
-                scaled = scale * value
-                below, above = low - scaled, high - scaled
-                lows.append(0.0 if below >= 0.0 else below)  # a NaN stays, as in np.minimum
-                highs.append(0.0 if above <= 0.0 else above)
-        else:
-            if within is not self._within:
-                self._within = within
-                self._within_lists = within.lower.tolist(), within.upper.tolist()
-            for low, high, value, floor, ceiling in zip(
-                self._scaled_lower, self._scaled_upper, q.tolist(), *self._within_lists, strict=True
-            ):
-                scaled = scale * value
-                below, above = low - scaled, high - scaled
-                # a NaN stays through both, as in np.minimum and np.maximum
-                below = 0.0 if below >= 0.0 else (floor if below < floor else below)
-                above = 0.0 if above <= 0.0 else (ceiling if above > ceiling else above)
-                lows.append(below)
-                highs.append(above)
+        for low, high, value, floor, ceiling in zip(
+            self._scaled_lower, self._scaled_upper, q.tolist(), *self._folded, strict=True
+        ):
+            scaled = scale * value
+            below, above = low - scaled, high - scaled
+            # a NaN stays through both, as in np.minimum and np.maximum
+            lows.append(0.0 if below >= 0.0 else (floor if below < floor else below))
+            highs.append(0.0 if above <= 0.0 else (ceiling if above > ceiling else above))
         lower[:] = lows
         upper[:] = highs
