@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import signal
 import time
 
 from fr5_admittance.runs import load_scenario, summary_of
+
+# The Ctrl-C tests need Ctrl-C as a user's shell gives it. A job started in the background of
+# a non-interactive shell (`make test &`, some CI runners) inherits SIGINT *ignored*; Python
+# then never installs its handler, a SIGINT does nothing, and so would the programs these
+# tests start (an ignored signal stays ignored across exec). Put Python's own handler back.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 
 _RUNS: dict[tuple[str, ...], tuple] = {}
 
