@@ -39,9 +39,13 @@ def load_spec(controllers: list[str] | None = None):
 
 
 def rows_of(folder: Path) -> list[dict]:
+    from fr5_admittance.errors import ConfigError
     from fr5_admittance.sweep.table import read_results
 
-    return read_results(folder).to_pylist()
+    try:
+        return read_results(folder).to_pylist()
+    except ConfigError as error:  # a folder without a sweep: one line, not a traceback
+        raise SystemExit(f"error: {error}") from None
 
 
 def completed(row: dict) -> bool:
